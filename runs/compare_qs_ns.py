@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from marsflap.explore.output import relative_path
 from marsflap.surrogate.dataset import Dataset
 from marsflap.surrogate.registry import MODELS
 
@@ -60,8 +61,8 @@ def compare(ns_path=NS, qs_path=QS):
         rows.append(r)
     if not rows:
         raise ValueError(f"no case of {ns_path} is in {qs_path}")
-    summary = {"n_cases": len(rows), "n_grid": 125, "ns_dataset": str(ns_path),
-               "ns_source": ns.source.get("label", ""), "qs_dataset": str(qs_path),
+    summary = {"n_cases": len(rows), "n_grid": 125, "ns_dataset": relative_path(ns_path, HERE.parent),
+               "ns_source": ns.source.get("label", ""), "qs_dataset": relative_path(qs_path, HERE.parent),
                "tolerance_pct": TOLERANCE_PCT, "by_quantity": {}, "by_level": {}}
     for q in QUANTITIES:
         d = np.abs([r[f"{q}_diff_pct"] for r in rows])

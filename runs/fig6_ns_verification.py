@@ -38,7 +38,7 @@ os.environ.setdefault("OPENMDAO_REPORTS", "0")
 import numpy as np  # noqa: E402
 
 from marsflap.api import size_design  # noqa: E402
-from marsflap.explore.output import git_commit, parse_stop_at  # noqa: E402
+from marsflap.explore.output import git_commit, parse_stop_at, relative_path  # noqa: E402
 from marsflap.solver.case import LEVELS  # noqa: E402
 from marsflap.surrogate import registry  # noqa: E402
 from marsflap.surrogate.build import train_model  # noqa: E402
@@ -267,8 +267,8 @@ def main(argv=None):
         rows2 = rows_of(designs2, recs2, fidelity, "closed loop")
         rounds.append(("closed loop", rows2))
         rows = rows + rows2
-        summary["closed_loop"] = {"train_dataset": str(a.train_dataset), "n_base": base.n_cases,
-                                  "n_appended": new.n_cases, "model_dir": str(model_dir),
+        summary["closed_loop"] = {"train_dataset": relative_path(a.train_dataset, ROOT), "n_base": base.n_cases,
+                                  "n_appended": new.n_cases, "model_dir": relative_path(model_dir, ROOT),
                                   "metrics": metrics, "spread": spread(recs2),
                                   "n_not_run": sum(map(was_not_run, recs2))}
         s0, s1 = summary["spread"], summary["closed_loop"]["spread"]

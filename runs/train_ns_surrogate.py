@@ -22,6 +22,7 @@ from pathlib import Path
 
 os.environ.setdefault("OPENMDAO_REPORTS", "0")
 
+from marsflap.explore.output import relative_path  # noqa: E402
 from marsflap.surrogate.build import train_model  # noqa: E402
 from marsflap.surrogate.dataset import Dataset  # noqa: E402
 from marsflap.surrogate.ns_source import N_GRID  # noqa: E402
@@ -79,8 +80,9 @@ def main(argv=None):
     out = NS_MODEL_DIR if a.install else Path(a.out).resolve()
     metrics = train_model(ds, out, n_members=a.members, progress=not a.no_progress,
                           adam_steps=a.adam_steps, lbfgs_steps=a.lbfgs_steps)
-    summary = {"dataset": str(a.dataset), "n_cases": ds.n_cases, "complete": ds.n_cases == N_GRID,
-               "model_dir": str(out), "installed": bool(a.install), "members": a.members,
+    summary = {"dataset": relative_path(a.dataset, HERE.parent), "n_cases": ds.n_cases,
+               "complete": ds.n_cases == N_GRID, "model_dir": relative_path(out, HERE.parent),
+               "installed": bool(a.install), "members": a.members,
                "adam_steps": a.adam_steps, "lbfgs_steps": a.lbfgs_steps,
                "split": ds.split, "paper_test_eq7": PAPER,
                "metrics": metrics}

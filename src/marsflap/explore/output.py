@@ -21,6 +21,16 @@ def output_dir(script, out=None):
     return path
 
 
+def relative_path(path, root):
+    """``path`` as a string relative to ``root`` where it lies inside it (else absolute): recorded
+    summaries then name repository files, not this machine's absolute paths."""
+    path = Path(path).resolve()
+    try:
+        return path.relative_to(Path(root).resolve()).as_posix()
+    except ValueError:
+        return str(path)
+
+
 def machine_info():
     """CPU model, cores, memory, Python and library versions: stored beside every benchmark result."""
     info = {"platform": platform.platform(), "python": sys.version.split()[0],
