@@ -12,7 +12,13 @@ its <CL> differs by less than 2 % from the next finer level's.  Every case is re
 case directory is read back, not rerun; the summary is rewritten after every case, so a study cut
 short still records what finished.
 
+``--mass/--aspect-ratio/--k`` pick another design (e.g. 1 kg / AR 2 / k 0.2, Re about 14 000, to check
+the chosen level near the top of the training grid); its results go to
+runs/results/resolution_study/<m..g_AR.._k..>/ unless ``--results`` says otherwise.
+``--levels`` restricts the mesh part to some levels.
+
 Usage: python runs/resolution_study.py [--out out/resolution_study] [--parts mesh,time,periods,extra]
+          [--mass 0.01 --aspect-ratio 4 --k 0.2] [--levels coarse,medium,baseline] [--results DIR]
 (part 'extra' adds the extra-fine level, 17 cells per chord).
 Cases go to OUT/cases/, the recorded results to runs/results/resolution_study/.
 """
@@ -32,6 +38,8 @@ from marsflap.solver.case import LEVELS, RunSettings, write_case  # noqa: E402
 from marsflap.solver.runner import CaseFailedError, run_case  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parent / "results" / "resolution_study"
+#: the paper's Appendix A design (10 g, AR 4, k 0.2): its results sit directly in RESULTS
+DEFAULT_DESIGN = (0.01, 4.0, 0.2)
 MESH_LEVELS = ["tiny", "coarse", "medium", "baseline", "fine", "extra-fine"]
 COURANT = [2.0, 1.0, 0.5, 0.25]
 N_PERIODS = 2
@@ -40,40 +48,38 @@ PERIODS_RUN = 5
 STUDY_CL = 1.0
 
 
-def plan(parts, time_level):
-    cases = []
-    if "mesh" in parts:
-        cases += [("mesh", RunSettings(level=lv, n_periods=N_PERIODS, max_courant=1.0))
-                  for lv in MESH_LEVELS if lv not in ("fine", "extra-fine")]
+def plan(parts, time_level, levels=None):
+    """(study, settings) of every case, cheapest first; ``levels`` restricts the mesh part."""
+    def mesh_level(lv):
+        return "mesh" in parts and (levels is None or lv in levels)
+
+    cases = [("mesh", RunSettings(level=lv, n_periods=N_PERIODS, max_courant=1.0))
+             for lv in MESH_LEVELS if lv not in ("fine", "extra-fine") and mesh_level(lv)]
     if "time" in parts:
         cases += [("time", RunSettings(level=time_level, n_periods=N_PERIODS, max_courant=co))
                   for co in (2.0, 0.5)]
     if "periods" in parts:
         cases.append(("periods", RunSettings(level=time_level, n_periods=PERIODS_RUN,
                                              max_courant=1.0)))
-    if "mesh" in parts:
+    if mesh_level("fine"):
         cases.append(("mesh", RunSettings(level="fine", n_periods=N_PERIODS, max_courant=1.0)))
     if "time" in parts:
         cases.append(("time", RunSettings(level=time_level, n_periods=N_PERIODS, max_courant=0.25)))
-    if "extra" in parts:       # the most expensive level last (part 'extra', not run by default)
+    if "extra" in parts and (levels is None or "extra-fine" in levels):   # the most expensive last
         cases.append(("mesh", RunSettings(level="extra-fine", n_periods=N_PERIODS, max_courant=1.0)))
     return cases
 
 
-def summarise(rows, design_info, time_level):
-    RESULTS.mkdir(parents=True, exist_ok=True)
+def summarise(rows, design_info, time_level, results=RESULTS):
+    results.mkdir(parents=True, exist_ok=True)
     fields = ["study", "level", "cells_per_chord", "max_courant", "n_periods", "cells",
               "steps_per_period", "CL_mean", "CL_per_period", "cycle_change_CL", "lift_to_weight",
               "CP_aero", "wall_s", "n_procs", "status"]
-    with open(RESULTS / "results.csv", "w", newline="") as fh:
+    with open(results / "results.csv", "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=fields)
         w.writeheader()
         for r in rows:
             w.writerow({k: r.get(k, "") for k in fields})
-
-    def done(study, key, value):
-        return [r for r in rows if r["study"] in study and r.get(key) == value
-                and r["status"] == "done"]
 
     mesh = []
     for lv in MESH_LEVELS:
@@ -109,13 +115,13 @@ def summarise(rows, design_info, time_level):
                         + ", not the paper's 34 cells per chord (2.1 M cells). "
                         "Agreement between levels of one Cartesian layout (same boxes, planform "
                         "staircase) is mesh convergence, not accuracy.")}
-    (RESULTS / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
-    _plot(rows, mesh, tsteps, per)
-    _markdown(rows, summary)
+    (results / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
+    _plot(rows, mesh, tsteps, per, results)
+    _markdown(rows, summary, results)
     return summary
 
 
-def _markdown(rows, summary):
+def _markdown(rows, summary, results):
     d = summary["design"]
     lines = ["# Resolution study (Table A1 analogue)", "",
              f"Design: m = {d['mass']} kg, AR {d['aspect_ratio']}, k {d['k']} (paper eq. 13), "
@@ -153,10 +159,10 @@ def _markdown(rows, summary):
     lines += ["", f"**Chosen level: {summary['chosen_level']}** (the coarsest level whose <CL> "
               f"is within 2 % of the next finer level, with every finer pair also within 2 %).",
               "", summary["note"], ""]
-    (RESULTS / "summary.md").write_text("\n".join(lines))
+    (results / "summary.md").write_text("\n".join(lines))
 
 
-def _plot(rows, mesh, tsteps, per):
+def _plot(rows, mesh, tsteps, per, results):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -200,7 +206,7 @@ def _plot(rows, mesh, tsteps, per):
     for a in ax:
         a.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(RESULTS / "resolution_study.png", dpi=120)
+    fig.savefig(results / "resolution_study.png", dpi=120)
     plt.close(fig)
 
 
@@ -213,12 +219,29 @@ def main(argv=None):
     ap.add_argument("--wall-time-limit", type=float, default=3000.0)
     ap.add_argument("--summarise-only", action="store_true",
                     help="only read back finished cases and rewrite the summary")
+    ap.add_argument("--mass", type=float, default=DEFAULT_DESIGN[0], help="kg")
+    ap.add_argument("--aspect-ratio", type=float, default=DEFAULT_DESIGN[1])
+    ap.add_argument("--k", type=float, default=DEFAULT_DESIGN[2], help="reduced frequency (eq. 13)")
+    ap.add_argument("--levels", default=None, help="comma-separated mesh levels (default: all)")
+    ap.add_argument("--results", default=None, help="folder of the recorded results")
     args = ap.parse_args(argv)
+    levels = None if args.levels is None else args.levels.split(",")
+    for lv in levels or ():
+        if lv not in MESH_LEVELS:
+            ap.error(f"--levels: {lv!r} is not a mesh level; allowed: {', '.join(MESH_LEVELS)}")
+    key = (args.mass, args.aspect_ratio, args.k)
+    if args.results is not None:
+        results = Path(args.results).resolve()
+    elif key == DEFAULT_DESIGN:
+        results = RESULTS
+    else:
+        results = RESULTS / f"m{args.mass * 1e3:g}g_AR{args.aspect_ratio:g}_k{args.k:g}"
     out = Path(args.out).resolve()
-    print(f"cases in {out / 'cases'}; recorded results in {RESULTS}")
-    design, info = sized_design(0.01, 4.0, 0.2, fixed_cl=STUDY_CL)
+    print(f"cases in {out / 'cases'}; recorded results in {results}")
+    design, info = sized_design(*key, fixed_cl=STUDY_CL)
     rows = []
-    for study, st in plan(args.parts.split(","), args.time_level):
+    summary = None
+    for study, st in plan(args.parts.split(","), args.time_level, levels):
         case = out / "cases" / design.case_name(st.identity())
         row = {"study": study, "level": st.level, "cells_per_chord": LEVELS[st.level].cells_per_chord,
                "max_courant": st.max_courant, "n_periods": st.n_periods}
@@ -245,10 +268,14 @@ def main(argv=None):
             print(f"{study} {st.level} Co {st.max_courant}: FAILED: {exc}", flush=True)
             row["status"] = f"failed: {exc.cause}"
         rows.append(row)
-        summary = summarise(rows, info, args.time_level)
+        summary = summarise(rows, info, args.time_level, results)
+    if summary is None:
+        print("no case finished: nothing recorded")
+        return 1
     print(json.dumps({k: summary[k] for k in ("mesh", "chosen_level", "time_step")}, indent=1,
                      default=float))
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -1,0 +1,65 @@
+"""The resolution-study run script (Appendix A analogue) on the tiny mesh: plan, per-design results
+folder, bad levels, a run and its read-back."""
+
+import csv
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+from marsflap.solver.testing import require_openfoam
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from script_loader import load_script  # noqa: E402
+
+
+def read_rows(path):
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def test_plan_restricts_the_mesh_levels():
+    mod = load_script("resolution_study")
+    full = mod.plan(["mesh", "time", "periods"], "medium")
+    assert [st.level for s, st in full if s == "mesh"] == ["tiny", "coarse", "medium", "baseline", "fine"]
+    only = mod.plan(["mesh"], "medium", levels=["coarse", "fine"])
+    assert [(s, st.level) for s, st in only] == [("mesh", "coarse"), ("mesh", "fine")]
+    assert [st.level for s, st in mod.plan(["mesh", "extra"], "medium", levels=["extra-fine"])] == ["extra-fine"]
+
+
+def test_bad_level_is_refused(capsys):
+    mod = load_script("resolution_study")
+    with pytest.raises(SystemExit):
+        mod.main(["--levels", "medium,superfine"])
+    assert "'superfine' is not a mesh level" in capsys.readouterr().err
+
+
+def test_another_design_records_in_its_own_folder(tmp_path, capsys):
+    """Without finished cases a read-back records nothing and says so; the folder is named by design."""
+    mod = load_script("resolution_study")
+    rc = mod.main(["--summarise-only", "--mass", "1", "--aspect-ratio", "2", "--k", "0.2",
+                   "--out", str(tmp_path / "o")])
+    out = capsys.readouterr().out
+    assert rc == 1 and "nothing recorded" in out
+    assert str(mod.RESULTS / "m1000g_AR2_k0.2") in out
+    assert not (mod.RESULTS / "m1000g_AR2_k0.2").exists()
+
+
+def test_tiny_mesh_case_runs_and_reads_back(tmp_path):
+    require_openfoam()
+    mod = load_script("resolution_study")
+    args = ["--parts", "mesh", "--levels", "tiny", "--n-procs", "1", "--out", str(tmp_path / "o"),
+            "--results", str(tmp_path / "rec")]
+    assert mod.main(args) == 0
+    first = json.loads((tmp_path / "rec" / "summary.json").read_text())
+    assert first["design"]["mass"] == 0.01 and first["design"]["Re"] == pytest.approx(857.1, abs=0.1)
+    rows = read_rows(tmp_path / "rec" / "results.csv")
+    assert len(rows) == 1 and rows[0]["status"] == "done" and rows[0]["level"] == "tiny"
+    cl = float(rows[0]["CL_mean"])
+    assert 0.5 < cl < 2.0          # tiny mesh: coarse, but the right size (1.0 at medium)
+    assert (tmp_path / "rec" / "resolution_study.png").stat().st_size > 0
+    # a read-back of the finished case reproduces the recorded <CL> without running OpenFOAM
+    (tmp_path / "rec" / "results.csv").unlink()
+    assert mod.main(args + ["--summarise-only"]) == 0
+    assert float(read_rows(tmp_path / "rec" / "results.csv")[0]["CL_mean"]) == cl
