@@ -7,6 +7,7 @@ Prints <CL> surrogate vs Navier-Stokes and 2<L>_NS/W, writes the lift history an
 flow slice (spanwise vorticity and Q at mid-stroke of the last period) as PNG.
 
 Usage: python runs/verify_design.py [--out out/verify_design] [--level LEVEL] [--n-procs 2]
+          [--surrogate default] [--results runs/results/verify_design]
 Cases and pictures go to OUT; the numbers to runs/results/verify_design/.
 """
 
@@ -28,6 +29,7 @@ from marsflap.groups.hover_sizing import HoverSizing  # noqa: E402
 from marsflap.solver.case import LEVELS, recorded_level  # noqa: E402
 from marsflap.solver.plots import plot_flow_slice, plot_lift_history  # noqa: E402
 from marsflap.solver.runner import finished_results  # noqa: E402
+from marsflap.surrogate import registry  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results" / "verify_design"
@@ -38,9 +40,9 @@ def chosen_level():
     return recorded_level(HERE / "results" / "resolution_study" / "summary.json")
 
 
-def build(level, n_periods, n_procs, cases_dir, mass, AR, k):
+def build(level, n_periods, n_procs, cases_dir, mass, AR, k, surrogate="default"):
     prob = om.Problem(reports=False)
-    prob.model.add_subsystem("sizing", HoverSizing(), promotes=["*"])
+    prob.model.add_subsystem("sizing", HoverSizing(surrogate=surrogate), promotes=["*"])
     # quarter-period field writes for the mid-stroke flow picture (not part of the case identity)
     ns = NavierStokesVerification(level=level, n_periods=n_periods, n_procs=n_procs,
                                   cases_dir=str(cases_dir), wall_time_limit=3000.0,
@@ -65,13 +67,16 @@ def main(argv=None):
     ap.add_argument("--mass", type=float, default=0.01, help="kg")
     ap.add_argument("--aspect-ratio", type=float, default=4.0)
     ap.add_argument("--k", type=float, default=0.2)
+    ap.add_argument("--surrogate", default="default", help="model name or directory that sizes the design")
+    ap.add_argument("--results", default=str(RESULTS), help="folder of the recorded numbers and pictures")
     args = ap.parse_args(argv)
+    results = Path(args.results).resolve()
     out = Path(args.out).resolve()
     out.mkdir(parents=True, exist_ok=True)
     level = args.level or chosen_level()
-    print(f"level {level}; cases and pictures in {out}; numbers in {RESULTS}", flush=True)
+    print(f"level {level}; cases and pictures in {out}; numbers in {results}", flush=True)
     prob = build(level, args.n_periods, args.n_procs, out / "cases", args.mass,
-                 args.aspect_ratio, args.k)
+                 args.aspect_ratio, args.k, args.surrogate)
     t0 = time.time()
     prob.run_model()
     wall = time.time() - t0
@@ -80,7 +85,8 @@ def main(argv=None):
     res = finished_results(case)
     g = lambda n: float(prob.get_val(n)[0])  # noqa: E731
     row = {
-        "mass_kg": args.mass, "aspect_ratio": args.aspect_ratio, "k": args.k, "level": level,
+        "mass_kg": args.mass, "aspect_ratio": args.aspect_ratio, "k": args.k,
+        "surrogate": args.surrogate, "surrogate_label": registry.describe(args.surrogate), "level": level,
         "n_periods": args.n_periods, "n_procs": args.n_procs,
         "Re": g("Re"), "c_m": g("c"), "R_m": g("R"), "f_Hz": g("f"),
         "Phi_deg": math.degrees(g("Phi")),
@@ -107,20 +113,21 @@ def main(argv=None):
                                  title=f"{args.mass * 1e3:g} g, AR {args.aspect_ratio:g}, "
                                        f"k {args.k:g}, Re {row['Re']:.0f} ({level} mesh)",
                                  cl_reference=row["CL_surrogate"])
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    plot_lift_history(case, RESULTS / "lift_history.png",
+    results.mkdir(parents=True, exist_ok=True)
+    plot_lift_history(case, results / "lift_history.png",
                       title=f"{args.mass * 1e3:g} g, AR {args.aspect_ratio:g}, k {args.k:g}, "
                             f"Re {row['Re']:.0f} ({level} mesh)", cl_reference=row["CL_surrogate"])
     written = [lift_png]
     try:
         tname = plot_flow_slice(case, out / "flow_slice.png")
-        plot_flow_slice(case, RESULTS / "flow_slice.png", time_name=tname)
+        plot_flow_slice(case, results / "flow_slice.png", time_name=tname)
         row["flow_slice_time_s"] = float(tname)
         written.append(out / "flow_slice.png")
     except (FileNotFoundError, OSError, subprocess.CalledProcessError) as exc:
         print(f"no flow picture: {exc}")
-    (RESULTS / "result.json").write_text(json.dumps(row, indent=1, default=float))
-    print(f"wrote {', '.join(map(str, written))} and {RESULTS / 'result.json'}")
+    (results / "result.json").write_text(json.dumps(row, indent=1, default=float))
+    print(f"wrote {', '.join(map(str, written))} and {results / 'result.json'}")
+    return 0
 
 
 if __name__ == "__main__":
