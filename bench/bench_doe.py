@@ -23,7 +23,7 @@ os.environ.setdefault("OPENMDAO_REPORTS", "0")
 
 from marsflap.explore.doe import read_doe, run_doe, solve_vectorised, vehicle_problem  # noqa: E402
 from marsflap.explore.optimise import build_design_problem, finite_difference_check  # noqa: E402
-from marsflap.explore.output import machine_info, write_json  # noqa: E402
+from marsflap.explore.output import machine_info, run_context, write_json  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 CASES = [{"mass": m, "aspect_ratio": ar, "reduced_frequency": k}
@@ -76,7 +76,7 @@ def main(argv=None):
            "plain_loop_wall_s": t_loop, "plain_loop_ms_per_case": 1e3 * t_loop / n,
            "driver_overhead_ms_per_case": 1e3 * (t_doe - t_loop) / n,
            "vectorised_wall_s (setup + run)": t_vec, "all_runs": {"doe": doe, "loop": loop, "vectorised": vec},
-           "total_derivatives": totals, "machine": machine_info()}
+           "total_derivatives": totals, "context": run_context(), "machine": machine_info()}
     write_json(out / "doe.json", res)
     print(f"{n}-case DOE: {t_doe:.2f} s ({res['doe_ms_per_case']:.1f} ms/case); plain run_model loop {t_loop:.2f} s; "
           f"driver + recorder overhead {res['driver_overhead_ms_per_case']:.1f} ms/case; vectorised {t_vec:.2f} s")

@@ -23,7 +23,7 @@ import numpy as np  # noqa: E402
 import openmdao.api as om  # noqa: E402
 
 from marsflap.api import newton_iterations  # noqa: E402
-from marsflap.explore.output import machine_info, write_json  # noqa: E402
+from marsflap.explore.output import machine_info, run_context, write_json  # noqa: E402
 from marsflap.groups.hover_sizing import HoverSizing  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -65,7 +65,8 @@ def main(argv=None):
     res = {"designs": len(designs), "grid": f"{a.masses} masses x {a.levels} AR x {a.levels} k",
            "iterations_histogram": hist, "iterations_max": int(iters.max()), "iterations_mean": float(iters.mean()),
            "target_at_most_6": bool(iters.max() <= 6), "slowest_designs": worst,
-           "wall_s": wall, "ms_per_design": 1e3 * wall / len(designs), "machine": machine_info()}
+           "wall_s": wall, "ms_per_design": 1e3 * wall / len(designs), "context": run_context(),
+           "machine": machine_info()}
     write_json(out / "newton_iterations.json", res)
     print(f"{len(designs)} designs: iterations {hist}, max {iters.max()} (target <= 6: "
           f"{'met' if res['target_at_most_6'] else 'MISSED'}); {res['ms_per_design']:.1f} ms per design solve")

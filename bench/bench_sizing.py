@@ -33,7 +33,7 @@ for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import numpy as np  # noqa: E402
 
-from marsflap.explore.output import machine_info, write_json  # noqa: E402
+from marsflap.explore.output import machine_info, run_context, write_json  # noqa: E402
 from marsflap.physics import atmosphere as atm  # noqa: E402
 from marsflap.physics.wing import explicit_reynolds, tip_speed, wing_geometry, wing_lift  # noqa: E402
 from marsflap.surrogate.registry import load_ensemble  # noqa: E402
@@ -176,9 +176,10 @@ def main(argv=None):
     diff_loop = float(np.max(np.abs(re_loop / re_np[:nl] - 1.0)))
     diff_om = float(np.max(np.abs(re_om / re_np - 1.0)))
     hist = {int(i): int(c) for i, c in zip(*np.unique(iters, return_counts=True))}
+    context = run_context()
     res = {
         "n_designs": a.n, "design_box": "mass 1 g-1 kg log-uniform, AR 2-6, k 0.2-0.6 uniform; mars-paper, M_max 0.1",
-        "surrogate": "default <CL> ensemble, " + str(len(ens.members)) + " members",
+        "surrogate": f"default <CL> ensemble ({context['surrogate_label']}), {len(ens.members)} members",
         "tolerance": "|2<L>/W - 1| <= 1e-10",
         "brentq_loop": {"designs_timed": nl, "wall_s": t_loop, "wall_s_for_all": t_loop_all,
                         "ms_per_design": 1e3 * t_loop / nl, "residual_evaluations": evals},
@@ -198,6 +199,7 @@ def main(argv=None):
                     "openmdao_within_2x_of_numpy_newton": bool(t_om / t_np <= 2.0),
                     "newton_iterations_at_most_6": bool(iters.max() <= 6)},
         "agreement": {"max_rel_diff_Re_loop_vs_newton": diff_loop, "max_rel_diff_Re_openmdao_vs_newton": diff_om},
+        "context": context,
         "machine": machine_info(),
     }
     write_json(out / "sizing.json", res)

@@ -7,6 +7,15 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent / "results"
 
 
+def context_lines(*results):
+    """When, at which commit and with which surrogate each benchmark ran (older results lack it)."""
+    names = ("sizing", "Newton iterations", "DOE")
+    rows = [f"- {name}: {c['date_utc']} UTC, commit {c.get('git_commit', '?')}, surrogate "
+            f"'{c['surrogate']}' ({c['surrogate_label']})"
+            for name, c in ((nm, r.get("context")) for nm, r in zip(names, results)) if c]
+    return ["Runs:", "", *rows, ""] if rows else []
+
+
 def main():
     s = json.loads((HERE / "sizing.json").read_text())
     n = json.loads((HERE / "newton_iterations.json").read_text())
@@ -25,6 +34,7 @@ def main():
         f"{m.get('mem_total_kB', 0) / 2**20:.0f} GiB, {m['platform']}, Python {m['python']}, numpy {m['numpy']}, "
         f"scipy {m['scipy']}, OpenMDAO {m['openmdao']}.",
         "",
+        *context_lines(s, n, d),
         f"## Sizing {s['n_designs']} designs ({s['design_box']})",
         "",
         f"Same equations (eq. 1, 8-12), same surrogate ({s['surrogate']}), same tolerance ({s['tolerance']}).",
@@ -52,7 +62,8 @@ def main():
         "",
         f"Targets (wall times): vectorised >= 30x faster than the loop: "
         f"{'met' if t['vectorised_at_least_30x_faster_than_loop'] else 'missed'} for OpenMDAO "
-        f"({r['loop_over_openmdao']:.1f}x), met for the bare Newton ({r['loop_over_numpy_newton']:.1f}x); "
+        f"({r['loop_over_openmdao']:.1f}x), {'met' if r['loop_over_numpy_newton'] >= 30 else 'missed'} for the "
+        f"bare Newton ({r['loop_over_numpy_newton']:.1f}x); "
         f"OpenMDAO within 2x of the bare Newton: {'met' if t['openmdao_within_2x_of_numpy_newton'] else 'missed'} "
         f"({r['openmdao_over_numpy_newton']:.2f}x).  On CPU times: >= 30x "
         f"{'met' if s['cpu_ratios']['loop_over_openmdao'] >= 30 else 'missed'} "

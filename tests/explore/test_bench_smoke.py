@@ -5,15 +5,25 @@ import json
 
 from script_loader import load_script
 
+from marsflap.surrogate.registry import describe
+
 
 def load(name):
     return load_script(name, "bench")
+
+
+def assert_context(result):
+    """Every result says which surrogate produced it, when, and at which commit."""
+    c = result["context"]
+    assert c["surrogate"] == "default" and c["surrogate_label"] == describe("navier-stokes")
+    assert len(c["date_utc"]) == 16 and c["git_commit"]
 
 
 def test_bench_sizing_quick(tmp_path):
     assert load("bench_sizing").main(["--quick", "--repeat", "1", "--out", str(tmp_path)]) == 0
     r = json.loads((tmp_path / "sizing.json").read_text())
     assert r["n_designs"] == 200 and "cpu_count" in r["machine"]
+    assert_context(r)
     assert r["agreement"]["max_rel_diff_Re_openmdao_vs_newton"] < 1e-8
     assert r["agreement"]["max_rel_diff_Re_loop_vs_newton"] < 1e-8
     assert sum(r["numpy_newton"]["iterations_histogram"].values()) == 200
@@ -23,6 +33,7 @@ def test_bench_newton_iterations_quick(tmp_path):
     assert load("bench_newton_iterations").main(["--quick", "--out", str(tmp_path), "--no-progress"]) == 0
     r = json.loads((tmp_path / "newton_iterations.json").read_text())
     assert r["designs"] == 27 and sum(r["iterations_histogram"].values()) == 27
+    assert_context(r)
     assert r["iterations_max"] == max(int(k) for k in r["iterations_histogram"])
 
 
@@ -30,4 +41,5 @@ def test_bench_doe_quick(tmp_path):
     assert load("bench_doe").main(["--quick", "--out", str(tmp_path)]) == 0
     r = json.loads((tmp_path / "doe.json").read_text())
     assert r["cases"] == 6
+    assert_context(r)
     assert all(t["max_relative_difference"] < 1e-5 for t in r["total_derivatives"])

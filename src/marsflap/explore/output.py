@@ -63,6 +63,23 @@ def machine_info():
     return info
 
 
+def run_context(surrogate="default"):
+    """When, at which commit and with which surrogate a benchmark ran: stored beside its result so a
+    recorded number says which model produced it."""
+    from marsflap.surrogate.registry import describe
+
+    info = {"date_utc": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M"),
+            "surrogate": surrogate, "surrogate_label": describe(surrogate)}
+    try:
+        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
+                              cwd=Path(__file__).resolve().parent)
+        if head.returncode == 0:
+            info["git_commit"] = head.stdout.strip()
+    except OSError:
+        pass
+    return info
+
+
 def write_json(path, data):
     """Write ``data`` as indented JSON (numpy scalars converted)."""
     def default(o):
