@@ -121,8 +121,33 @@ def rows_of(designs, records, fidelity, round_name):
                      "cycle_change_CL": r.get("cycle_change_CL", math.nan),
                      "case_wall_s": r.get("wall_s", math.nan),
                      "out_of_domain": d["out_of_domain"], "why_outside_band": why_outside(d, r, fidelity),
-                     "case_dir": r.get("case_dir", "")})
+                     "case_dir": r.get("case_dir", "")})       # the case's name (under <out>/cases/)
     return rows
+
+
+def loop_changes(rows1, rows2):
+    """Design by design, what closing the loop changed: the re-sized Re, the surrogate's <CL> and
+    the NS <CL> (percent), and |2<L>_NS/W - 1| before and after.  Where the NS <CL> moves by about
+    as much as the surrogate's, the remaining deviation is the NS data's own scatter (cycle-to-cycle
+    change, mesh), which retraining cannot remove."""
+    per, d_ns, d_sur = [], [], []
+    for a, b in zip(rows1, rows2):
+        if not (a["ok"] and b["ok"]):
+            continue
+        c = {"mass_g": a["mass_g"], "aspect_ratio": a["aspect_ratio"], "k": a["k"],
+             "Re_change_pct": 100 * (b["Re"] / a["Re"] - 1),
+             "CL_surrogate_change_pct": 100 * (b["CL_surrogate"] / a["CL_surrogate"] - 1),
+             "CL_NS_change_pct": 100 * (b["CL_NS"] / a["CL_NS"] - 1),
+             "abs_dev_before": abs(a["lift_to_weight_NS"] - 1), "abs_dev_after": abs(b["lift_to_weight_NS"] - 1)}
+        per.append(c)
+        d_ns.append(abs(c["CL_NS_change_pct"]))
+        d_sur.append(abs(c["CL_surrogate_change_pct"]))
+    if not per:
+        return {"n": 0}
+    return {"n": len(per), "n_closer_to_1": sum(c["abs_dev_after"] < c["abs_dev_before"] for c in per),
+            "mean_abs_CL_NS_change_pct": float(np.mean(d_ns)), "max_abs_CL_NS_change_pct": float(np.max(d_ns)),
+            "mean_abs_CL_surrogate_change_pct": float(np.mean(d_sur)),
+            "max_abs_CL_surrogate_change_pct": float(np.max(d_sur)), "per_design": per}
 
 
 def write_table(rows, path_csv, path_md, title):
@@ -139,34 +164,46 @@ def write_table(rows, path_csv, path_md, title):
 
 
 def plot(rounds, path, title):
+    """Left: the paper's view (Fig. 6, +-10 % band); right: the same points zoomed to their range."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    ax.axhspan(1 - BAND, 1 + BAND, color="tab:green", alpha=0.15, label="$\\pm$10 % (paper)")
-    ax.axhline(1.0, color="k", lw=0.8)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
     markers = {2.0: "o", 4.0: "s", 6.0: "^"}
     colors = {0.2: "tab:blue", 0.4: "tab:orange", 0.6: "tab:red"}
-    for j, (name, rows) in enumerate(rounds):
-        for r in rows:
-            if not r["ok"]:
-                continue
-            # small horizontal offsets separate AR, k and the rounds at one mass
-            off = 1.0 + 0.06 * (r["aspect_ratio"] - 4.0) / 2 + 0.02 * (r["k"] - 0.4) / 0.2
-            ax.plot(r["mass_g"] * off, r["lift_to_weight_NS"], markers.get(r["aspect_ratio"], "x"),
-                    color=colors.get(r["k"], "gray"), mfc="none" if j else colors.get(r["k"], "gray"),
-                    ms=6)
+    values = []
+    for ax in axes:
+        ax.axhspan(1 - BAND, 1 + BAND, color="tab:green", alpha=0.15, label="$\\pm$10 % (paper)")
+        ax.axhline(1.0, color="k", lw=0.8)
+        for j, (name, rows) in enumerate(rounds):
+            for r in rows:
+                if not r["ok"]:
+                    continue
+                values.append(r["lift_to_weight_NS"])
+                # small horizontal offsets separate AR, k and the rounds at one mass
+                off = 1.0 + 0.06 * (r["aspect_ratio"] - 4.0) / 2 + 0.02 * (r["k"] - 0.4) / 0.2
+                ax.plot(r["mass_g"] * off, r["lift_to_weight_NS"], markers.get(r["aspect_ratio"], "x"),
+                        color=colors.get(r["k"], "gray"), mfc="none" if j else colors.get(r["k"], "gray"),
+                        ms=6)
+        ax.set_xscale("log")
+        ax.set_xlabel("vehicle mass m [g]")
+        ax.set_ylabel(r"$2\langle L\rangle_{NS}/W$")
+        ax.grid(alpha=0.3)
     for ar, mk in markers.items():
-        ax.plot([], [], mk, color="gray", label=f"AR {ar:g}")
+        axes[0].plot([], [], mk, color="gray", label=f"AR {ar:g}")
     for k, c in colors.items():
-        ax.plot([], [], "-", color=c, label=f"k {k:g}")
+        axes[0].plot([], [], "-", color=c, label=f"k {k:g}")
     if len(rounds) > 1:
-        ax.plot([], [], "o", mfc="none", color="gray", label="after closing the loop")
-    ax.set_xscale("log")
-    ax.set_xlabel("vehicle mass m [g]")
-    ax.set_ylabel(r"$2\langle L\rangle_{NS}/W$")
-    ax.set_title(title, fontsize=9)
-    ax.legend(fontsize=7, ncol=2)
+        axes[0].plot([], [], "o", mfc="none", color="gray", label="after closing the loop")
+    axes[0].set_ylim(1 - 1.2 * BAND, 1 + 1.2 * BAND)
+    axes[0].set_title("as the paper's Fig. 6", fontsize=9)
+    axes[0].legend(fontsize=7, ncol=2)
+    if values:
+        half = max(0.01, 1.15 * max(abs(v - 1) for v in values))
+        axes[1].set_ylim(1 - half, 1 + half)
+        axes[1].set_title(f"zoom: filled first round, open after closing the loop "
+                          f"(max |dev| {max(abs(v - 1) for v in values) * 100:.1f} %)", fontsize=9)
+    fig.suptitle(title, fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=130)
     plt.close(fig)
@@ -271,6 +308,7 @@ def main(argv=None):
                                   "n_appended": new.n_cases, "model_dir": relative_path(model_dir, ROOT),
                                   "metrics": metrics, "spread": spread(recs2),
                                   "n_not_run": sum(map(was_not_run, recs2))}
+        summary["closed_loop"]["changes"] = loop_changes(rows[:len(cases)], rows2)
         s0, s1 = summary["spread"], summary["closed_loop"]["spread"]
         if s0.get("n") and s1.get("n"):
             summary["closed_loop"]["spread_shrinks"] = s1["max_abs_dev"] < s0["max_abs_dev"]
@@ -292,6 +330,11 @@ def main(argv=None):
     print("spread:", json.dumps(summary["spread"]))
     if a.close_loop and "spread" in summary["closed_loop"]:
         print("after closing the loop:", json.dumps(summary["closed_loop"]["spread"]))
+        ch = summary["closed_loop"]["changes"]
+        if ch["n"]:
+            print(f"closing the loop moved 2<L>_NS/W closer to 1 for {ch['n_closer_to_1']}/{ch['n']} designs; "
+                  f"|change| of the surrogate <CL> mean {ch['mean_abs_CL_surrogate_change_pct']:.2f} %, "
+                  f"of the NS <CL> mean {ch['mean_abs_CL_NS_change_pct']:.2f} %")
     return 0
 
 

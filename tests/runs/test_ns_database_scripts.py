@@ -134,6 +134,14 @@ def test_fig6_quick_with_closing_the_loop(tmp_path):
     cl = s["closed_loop"]
     assert cl["n_appended"] == 2 and cl["spread"]["n"] == 2
     assert cl["n_base"] == 125 and "spread_shrinks" in cl
+    # design by design: what the retrained model changed, consistent with the two rounds' rows
+    ch = cl["changes"]
+    assert ch["n"] == 2 and len(ch["per_design"]) == 2 and 0 <= ch["n_closer_to_1"] <= 2
+    after = [r for r in s["rows"] if r["round"] == "closed loop"]
+    for c, a, b in zip(ch["per_design"], sized, after):
+        assert c["CL_NS_change_pct"] == pytest.approx(100 * (b["CL_NS"] / a["CL_NS"] - 1))
+        assert c["abs_dev_after"] == pytest.approx(abs(b["lift_to_weight_NS"] - 1))
+    assert cl["model_dir"] == str((out / "model_closed_loop").resolve())     # outside the repository
     # the retrained model was trained on the base set plus the two verified designs
     ens = registry.load_ensemble(cl["model_dir"], "CL")
     assert ens.manifest["trained_on"]["n_train"] == 100 + 2
