@@ -145,11 +145,12 @@ def _markdown(rows, summary, results):
               "| level | next finer | change | < 2 % |", "|---|---|---|---|"]
     lines += [f"| {v['level']} | {v['next_finer']} | {100 * v['rel_change']:.2f} % | "
               f"{'yes' if v['meets_2pct'] else 'no'} |" for v in summary["mesh"]]
-    lines += ["", f"Time step (level {summary['time_step_level']}): change against the next "
-              f"smaller maxCo", "", "| maxCo | next smaller | change | < 2 % |",
-              "|---|---|---|---|"]
-    lines += [f"| {v['max_courant']:g} | {v['next_smaller']:g} | {100 * v['rel_change']:.2f} % | "
-              f"{'yes' if v['meets_2pct'] else 'no'} |" for v in summary["time_step"]]
+    if summary["time_step"]:       # a mesh-only check has no time-step part
+        lines += ["", f"Time step (level {summary['time_step_level']}): change against the next "
+                  f"smaller maxCo", "", "| maxCo | next smaller | change | < 2 % |",
+                  "|---|---|---|---|"]
+        lines += [f"| {v['max_courant']:g} | {v['next_smaller']:g} | {100 * v['rel_change']:.2f} % | "
+                  f"{'yes' if v['meets_2pct'] else 'no'} |" for v in summary["time_step"]]
     if summary["periods"]:
         cl = summary["periods"]
         ch = [abs(b - a) / abs(b) for a, b in zip(cl[:-1], cl[1:])]
@@ -169,8 +170,11 @@ def _plot(rows, mesh, tsteps, per, results):
 
     from marsflap.solver.reader import load_histories
 
-    fig, axes = plt.subplots(1, 4, figsize=(17, 4))
-    ax = axes[1:]
+    # a mesh-only check (one time step, no periods run) gets the history and mesh panels only
+    tsteps = tsteps if len(tsteps) > 1 else []
+    n_panels = 2 + bool(tsteps) + bool(per)
+    fig, axes = plt.subplots(1, n_panels, figsize=(4.3 * n_panels, 4))
+    ax = list(axes[1:])
     for r in mesh:
         try:
             h = load_histories(r["case"])
@@ -191,18 +195,19 @@ def _plot(rows, mesh, tsteps, per, results):
     ax[0].set_ylabel(r"$\langle C_L\rangle$ (period 2)")
     ax[0].set_title("mesh (maxCo 1)")
     if tsteps:
-        ax[1].plot([r["steps_per_period"] for r in tsteps], [r["CL_mean"] for r in tsteps], "s-")
+        a = ax[1]
+        a.plot([r["steps_per_period"] for r in tsteps], [r["CL_mean"] for r in tsteps], "s-")
         for r in tsteps:
-            ax[1].annotate(f"Co {r['max_courant']:g}", (r["steps_per_period"], r["CL_mean"]),
-                           fontsize=8)
-    ax[1].set_xlabel("time steps per period")
-    ax[1].set_title("time step")
+            a.annotate(f"Co {r['max_courant']:g}", (r["steps_per_period"], r["CL_mean"]), fontsize=8)
+        a.set_xlabel("time steps per period")
+        a.set_title("time step")
     if per:
+        a = ax[-1]
         cl = per[0]["CL_per_period"]
-        ax[2].plot(range(1, len(cl) + 1), cl, "d-")
-    ax[2].set_xlabel("period")
-    ax[2].set_ylabel(r"$\langle C_L\rangle$ of the period")
-    ax[2].set_title("periods")
+        a.plot(range(1, len(cl) + 1), cl, "d-")
+        a.set_xlabel("period")
+        a.set_ylabel(r"$\langle C_L\rangle$ of the period")
+        a.set_title("periods")
     for a in ax:
         a.grid(alpha=0.3)
     fig.tight_layout()
