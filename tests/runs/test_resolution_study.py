@@ -38,12 +38,12 @@ def test_bad_level_is_refused(capsys):
 def test_another_design_records_in_its_own_folder(tmp_path, capsys):
     """Without finished cases a read-back records nothing and says so; the folder is named by design."""
     mod = load_script("resolution_study")
-    rc = mod.main(["--summarise-only", "--mass", "1", "--aspect-ratio", "2", "--k", "0.2",
+    rc = mod.main(["--summarise-only", "--mass", "0.5", "--aspect-ratio", "3", "--k", "0.3",
                    "--out", str(tmp_path / "o")])
     out = capsys.readouterr().out
     assert rc == 1 and "nothing recorded" in out
-    assert str(mod.RESULTS / "m1000g_AR2_k0.2") in out
-    assert not (mod.RESULTS / "m1000g_AR2_k0.2").exists()
+    assert str(mod.RESULTS / "m500g_AR3_k0.3") in out
+    assert not (mod.RESULTS / "m500g_AR3_k0.3").exists()
 
 
 def test_tiny_mesh_case_runs_and_reads_back(tmp_path):
