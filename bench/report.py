@@ -72,12 +72,13 @@ def main():
         f"({s['cpu_ratios']['openmdao_over_numpy_newton']:.2f}x).  Re agrees to "
         f"{max(s['agreement'].values()):.1e} between the three.",
         "",
-        "Where the time goes (cProfile of the OpenMDAO solve): the ensemble networks (5 evaluations with their",
-        "Jacobian, the same count as the bare Newton, now that the surrogate components evaluate once per x),",
-        "4 sparse LU factorisations of the assembled loop Jacobian (~40 ms each for 9 x 10^4 unknowns) and",
-        "OpenMDAO's per-component bookkeeping.  The loop's cost is ~15-20 single-row ensemble evaluations per",
-        "design (about 0.1 ms each); a cheaper surrogate call would shrink the loop and the vectorised solves",
-        "alike, so the ratio is set by OpenMDAO's fixed costs over the surrogate's arithmetic.",
+        f"Where the time goes (cProfile of the OpenMDAO solve, last profiled with the quasi-steady model): per "
+        f"Newton iteration ({s['openmdao']['newton_iterations']} here, all designs at once) one ensemble "
+        f"evaluation with its Jacobian and one sparse LU factorisation of the assembled loop Jacobian (~40 ms "
+        f"for 9 x 10^4 unknowns), plus OpenMDAO's per-component bookkeeping.  The loop's cost is ~15-20 "
+        f"single-row ensemble evaluations per design (about 0.1 ms each); a cheaper surrogate call would "
+        f"shrink the loop and the vectorised solves alike, so the ratio is set by OpenMDAO's fixed costs over "
+        f"the surrogate's arithmetic.",
         "",
         "## Newton iterations from the default guess",
         "",
