@@ -157,8 +157,11 @@ def _markdown(rows, summary, results):
         lines += ["", f"Periods (level {summary['time_step_level']}, maxCo 1): period-mean <CL> "
                   + ", ".join(f"{x:.4f}" for x in cl) + "; change from one period to the next "
                   + ", ".join(f"{100 * x:.2f} %" for x in ch) + "."]
-    lines += ["", f"**Chosen level: {summary['chosen_level']}** (the coarsest level whose <CL> "
-              f"is within 2 % of the next finer level, with every finer pair also within 2 %).",
+    chosen = summary["chosen_level"]
+    lines += ["", (f"**Chosen level: {chosen}** (the coarsest level whose <CL> is within 2 % of the "
+                   f"next finer level, with every finer pair also within 2 %)." if chosen else
+                   "**No level chosen**: no level run is within 2 % of the next finer one; finer levels "
+                   "are needed for this design."),
               "", summary["note"], ""]
     (results / "summary.md").write_text("\n".join(lines))
 
@@ -213,6 +216,35 @@ def _plot(rows, mesh, tsteps, per, results):
     fig.tight_layout()
     fig.savefig(results / "resolution_study.png", dpi=120)
     plt.close(fig)
+
+
+def write_checks_index(root=RESULTS):
+    """``root/checks.md``: one line per studied design (the Appendix A design in ``root`` and every
+    per-design folder below it): Re, cells of the medium level, and the change of <CL> from each
+    level to the next finer one, so the chosen level's validity over the design space is on one page."""
+    entries = []
+    for path in [root / "summary.json", *sorted(root.glob("*/summary.json"))]:
+        if not path.exists():
+            continue
+        s = json.loads(path.read_text())
+        rows = {}
+        csv_path = path.parent / "results.csv"
+        if csv_path.exists():
+            with open(csv_path, newline="") as fh:
+                rows = {r["level"]: r for r in csv.DictReader(fh) if r["study"] == "mesh" and r["status"] == "done"}
+        d = s["design"]
+        changes = ", ".join(f"{v['level']} → {v['next_finer']} {100 * v['rel_change']:.1f} %" for v in s["mesh"])
+        entries.append(f"| {d['mass'] * 1e3:g} g | {d['aspect_ratio']:g} | {d['k']:g} | {d['Phi_deg']:.1f} | "
+                       f"{d['Re']:.0f} | {rows.get('medium', {}).get('cells', '')} | {changes} | "
+                       f"{s['chosen_level'] or 'none of those run'} | `{path.parent.relative_to(root.parent)}` |")
+    lines = ["# Mesh checks over the design space", "",
+             "Written by `runs/resolution_study.py` from the recorded studies (fixed <CL> = 1 designs, "
+             "<CL> over period 2 of 2, maxCo 1). The NS database and the Fig. 6 verification use the "
+             "level chosen for the 10 g / AR 4 / k 0.2 design (`summary.json` here).", "",
+             "| m | AR | k | Φ [deg] | Re | medium cells | change to the next finer level | 2 % met from | where |",
+             "|---|---|---|---|---|---|---|---|---|", *entries, ""]
+    (root / "checks.md").write_text("\n".join(lines))
+    return root / "checks.md"
 
 
 def main(argv=None):
@@ -279,6 +311,8 @@ def main(argv=None):
         return 1
     print(json.dumps({k: summary[k] for k in ("mesh", "chosen_level", "time_step")}, indent=1,
                      default=float))
+    if results.parent == RESULTS or results == RESULTS:
+        print(f"index of the mesh checks: {write_checks_index()}")
     return 0
 
 

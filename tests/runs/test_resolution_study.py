@@ -59,6 +59,9 @@ def test_tiny_mesh_case_runs_and_reads_back(tmp_path):
     cl = float(rows[0]["CL_mean"])
     assert 0.5 < cl < 2.0          # tiny mesh: coarse, but the right size (1.0 at medium)
     assert (tmp_path / "rec" / "resolution_study.png").stat().st_size > 0
+    # the one-page index of the mesh checks lists the study (a single level: no change to report)
+    index = mod.write_checks_index(tmp_path / "rec").read_text()
+    assert "| 10 g | 4 | 0.2 | 35.8 | 857 |" in index and "none of those run" in index
     # a read-back of the finished case reproduces the recorded <CL> without running OpenFOAM
     (tmp_path / "rec" / "results.csv").unlink()
     assert mod.main(args + ["--summarise-only"]) == 0
