@@ -25,11 +25,9 @@ Usage: python runs/fig10_specific_power.py [--out out/fig10_specific_power] [--q
 Writes fig10_specific_power.png, fig10_specific_power.csv and fig10_reference_animals.csv to OUT.
 """
 
-import argparse
 import csv
 import itertools
 import os
-import shutil
 from pathlib import Path
 
 os.environ.setdefault("OPENMDAO_REPORTS", "0")
@@ -40,6 +38,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from marsflap.explore.output import figure_script_args, save_figure  # noqa: E402
 from marsflap.groups.hover_vehicle import solve_hover_vehicle  # noqa: E402
 from marsflap.surrogate.registry import model_label  # noqa: E402
 
@@ -65,13 +64,7 @@ def compute(masses, aspect_ratios=(2.0, 4.0, 6.0), ks=(0.2, 0.4, 0.6)):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default=f"out/{NAME}", help="output folder")
-    ap.add_argument("--quick", action="store_true", help="3 masses and 2 x 2 (AR, k) (for the tests)")
-    ap.add_argument("--docs", action="store_true", help="also copy the PNG to docs/figures/")
-    args = ap.parse_args(argv)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    args, out = figure_script_args(__doc__.splitlines()[0], NAME, "3 masses and 2 x 2 (AR, k) (for the tests)", argv)
     if args.quick:
         data = compute(np.array([1e-3, 3e-2, 1.0]), (2.0, 6.0), (0.2, 0.6))
     else:
@@ -105,13 +98,7 @@ def main(argv=None):
     ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.02, 1.0))
     ax.set_title("Fig. 10: specific power (aero part: C_P surrogate trained on "
                  f"{model_label('default', 'CP_aero_flap')})", fontsize=8)
-    fig.tight_layout()
-    png = out / f"{NAME}.png"
-    fig.savefig(png, dpi=130)
-    plt.close(fig)
-    if args.docs:
-        DOCS.mkdir(parents=True, exist_ok=True)
-        shutil.copy(png, DOCS / png.name)
+    png = save_figure(fig, out / f"{NAME}.png", DOCS if args.docs else None)
     lo = np.argmin(data["P_specific_W_per_kg"])
     hi = np.argmax(data["P_specific_W_per_kg"])
     print(f"specific power from {data['P_specific_W_per_kg'][lo]:.3g} W/kg (m = {data['mass_kg'][lo]:.3g} kg, "

@@ -12,10 +12,8 @@ Usage: python runs/fig11_flexible_endurance.py [--out out/fig11_flexible_enduran
 Writes fig11_flexible_endurance.png, fig11_specific_power.csv and fig11_flight_time_payload.csv to OUT.
 """
 
-import argparse
 import csv
 import os
-import shutil
 from pathlib import Path
 
 os.environ.setdefault("OPENMDAO_REPORTS", "0")
@@ -26,6 +24,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from marsflap.explore.output import figure_script_args, save_figure  # noqa: E402
 from marsflap.groups.hover_vehicle import solve_hover_vehicle  # noqa: E402
 from marsflap.surrogate.registry import model_label  # noqa: E402
 
@@ -60,7 +59,7 @@ def compute(masses_sweep, baseline_masses, n_mu, AR=2.0, k=0.2):
     return a, b
 
 
-def plot(path, a, b, AR=2.0, k=0.2):
+def plot(path, a, b, AR=2.0, k=0.2, docs_dir=None):
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4.3))
     ax1.loglog(a["mass_kg"], a["P_specific_rigid_W_per_kg"], "k-o", ms=3, label="rigid")
     ax1.loglog(a["mass_kg"], a["P_specific_flexible_W_per_kg"], "C2-s", ms=3, label="idealised flexible")
@@ -83,19 +82,12 @@ def plot(path, a, b, AR=2.0, k=0.2):
     ax2.legend(fontsize=6, ncol=2)
     fig.suptitle("Fig. 11 (aerodynamic power: C_P surrogate trained on "
                  f"{model_label('default', 'CP_aero_flap')})", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    return save_figure(fig, path, docs_dir)
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default=f"out/{NAME}", help="output folder")
-    ap.add_argument("--quick", action="store_true", help="few masses and battery fractions (for the tests)")
-    ap.add_argument("--docs", action="store_true", help="also copy the PNG to docs/figures/")
-    args = ap.parse_args(argv)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    args, out = figure_script_args(__doc__.splitlines()[0], NAME, "few masses and battery fractions (for the tests)",
+                                   argv)
     if args.quick:
         a, b = compute(np.array([1e-3, 1e-1]), (1e-3, 1.0), 3)
     else:
@@ -103,10 +95,7 @@ def main(argv=None):
     _write(out / "fig11_specific_power.csv", a)
     _write(out / "fig11_flight_time_payload.csv", b)
     png = out / f"{NAME}.png"
-    plot(png, a, b)
-    if args.docs:
-        DOCS.mkdir(parents=True, exist_ok=True)
-        shutil.copy(png, DOCS / png.name)
+    plot(png, a, b, docs_dir=DOCS if args.docs else None)
     for m in sorted(set(b["mass_kg"])):
         sel = b["mass_kg"] == m
         t = b["flight_time_flexible_min"][sel]

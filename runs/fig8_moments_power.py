@@ -13,10 +13,8 @@ Usage: python runs/fig8_moments_power.py [--out out/fig8_moments_power] [--quick
 Writes fig8_moments_power.png, fig8_time_history.csv and fig8_means.csv to OUT.
 """
 
-import argparse
 import csv
 import os
-import shutil
 from pathlib import Path
 
 os.environ.setdefault("OPENMDAO_REPORTS", "0")
@@ -27,6 +25,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from marsflap.explore.output import figure_script_args, save_figure  # noqa: E402
 from marsflap.groups.hover_vehicle import solve_hover_vehicle  # noqa: E402
 from marsflap.surrogate.registry import model_label  # noqa: E402
 from marsflap.physics import casadi_kinematics as ck  # noqa: E402
@@ -56,8 +55,7 @@ def compute(mass=0.01, aspect_ratio=4.0, k=0.2, samples_per_period=400):
     return v, h, aero
 
 
-def write(out, v, h, aero):
-    out.mkdir(parents=True, exist_ok=True)
+def write(out, v, h, aero, docs_dir=None):
     cols = {
         "t_over_T": h["tau"], "t_s": h["t"], "phi_rad": h["phi"], "alpha_rad": h["alpha"],
         "M_inertial_flap_Nm": h["M_flap"], "M_inertial_pitch_Nm": h["M_pitch"],
@@ -104,26 +102,14 @@ def write(out, v, h, aero):
     ax.set_xlabel("t / T")
     ax.set_ylabel("power (W), eq. 15")
     ax.legend(fontsize=7, ncol=2)
-    fig.tight_layout()
-    png = out / "fig8_moments_power.png"
-    fig.savefig(png, dpi=130)
-    plt.close(fig)
-    return png
+    return save_figure(fig, out / "fig8_moments_power.png", docs_dir)
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default=f"out/{NAME}", help="output folder (default out/%(prog)s)")
-    ap.add_argument("--quick", action="store_true", help="coarse time grid (for the tests)")
-    ap.add_argument("--docs", action="store_true", help="also copy the PNG to docs/figures/")
-    args = ap.parse_args(argv)
-    out = Path(args.out)
+    args, out = figure_script_args(__doc__.splitlines()[0], NAME, "coarse time grid (for the tests)", argv)
     v, h, aero = compute(samples_per_period=40 if args.quick else 400)
     v.update(mass_g=10.0, AR=4.0, k=0.2)
-    png = write(out, v, h, aero)
-    if args.docs:
-        DOCS.mkdir(parents=True, exist_ok=True)
-        shutil.copy(png, DOCS / png.name)
+    png = write(out, v, h, aero, DOCS if args.docs else None)
     print(f"Fig. 8: f = {v['f']:.2f} Hz, Phi = {np.degrees(v['Phi']):.1f} deg, R = {v['R']:.4f} m; "
           f"per wing <P+> inertial flap {v['P_inertial_flap_wing']:.4g} W, pitch {v['P_inertial_pitch_wing']:.4g} W, "
           f"aero flap {v['P_aero_flap_wing']:.4g} W, pitch {v['P_aero_pitch_wing']:.4g} W")

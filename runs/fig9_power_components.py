@@ -9,11 +9,9 @@ Usage: python runs/fig9_power_components.py [--out out/fig9_power_components] [-
 Writes fig9_power_components.png and fig9_power_components.csv to OUT.
 """
 
-import argparse
 import csv
 import itertools
 import os
-import shutil
 from pathlib import Path
 
 os.environ.setdefault("OPENMDAO_REPORTS", "0")
@@ -24,6 +22,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from marsflap.explore.output import figure_script_args, save_figure  # noqa: E402
 from marsflap.groups.hover_vehicle import solve_hover_vehicle  # noqa: E402
 from marsflap.surrogate.registry import model_label  # noqa: E402
 
@@ -61,7 +60,7 @@ def write_csv(path, data):
             w.writerow([f"{x:.6g}" for x in row])
 
 
-def plot(path, data):
+def plot(path, data, docs_dir=None):
     masses = sorted(set(data["mass_kg"]))
     fig, axes = plt.subplots(1, len(masses), figsize=(3.4 * len(masses), 4.2), sharey=False, squeeze=False)
     for ax, m in zip(axes[0], masses):
@@ -79,26 +78,15 @@ def plot(path, data):
     axes[0][0].legend(fontsize=7)
     fig.suptitle("Fig. 9: power components (inertial: casadi; aero: C_P surrogate trained on "
                  f"{model_label('default', 'CP_aero_flap')})", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    return save_figure(fig, path, docs_dir)
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default=f"out/{NAME}", help="output folder")
-    ap.add_argument("--quick", action="store_true", help="8-case corner subset of the design space")
-    ap.add_argument("--docs", action="store_true", help="also copy the PNG to docs/figures/")
-    args = ap.parse_args(argv)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    args, out = figure_script_args(__doc__.splitlines()[0], NAME, "8-case corner subset of the design space", argv)
     data = compute((1e-3, 1e-1), (2.0, 6.0), (0.2, 0.6)) if args.quick else compute()
     write_csv(out / f"{NAME}.csv", data)
     png = out / f"{NAME}.png"
-    plot(png, data)
-    if args.docs:
-        DOCS.mkdir(parents=True, exist_ok=True)
-        shutil.copy(png, DOCS / png.name)
+    plot(png, data, DOCS if args.docs else None)
     ref = np.flatnonzero((data["mass_kg"] == 1e-2) & (data["aspect_ratio"] == 4.0) & (data["k"] == 0.2))
     if len(ref):
         i = ref[0]

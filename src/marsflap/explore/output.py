@@ -21,6 +21,39 @@ def output_dir(script, out=None):
     return path
 
 
+def figure_script_args(description, name, quick_help, argv=None):
+    """The command line shared by the figure scripts (Fig. 8-11): ``--out`` (default ``out/<name>``),
+    ``--quick`` (a small case for the tests) and ``--docs`` (also copy the PNG to docs/figures/).
+    Returns the parsed arguments and the output folder, created."""
+    import argparse
+
+    ap = argparse.ArgumentParser(description=description)
+    ap.add_argument("--out", default=f"out/{name}", help="output folder")
+    ap.add_argument("--quick", action="store_true", help=quick_help)
+    ap.add_argument("--docs", action="store_true", help="also copy the PNG to docs/figures/")
+    args = ap.parse_args(argv)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    return args, out
+
+
+def save_figure(fig, path, docs_dir=None, dpi=130):
+    """Lay out, write and close a matplotlib figure; with ``docs_dir`` also copy it there (the
+    reference figures in docs/figures/).  Returns ``path``."""
+    import shutil
+
+    import matplotlib.pyplot as plt
+
+    path = Path(path)
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    if docs_dir is not None:
+        Path(docs_dir).mkdir(parents=True, exist_ok=True)
+        shutil.copy(path, Path(docs_dir) / path.name)
+    return path
+
+
 def relative_path(path, root):
     """``path`` as a string relative to ``root`` where it lies inside it (else absolute): recorded
     summaries then name repository files, not this machine's absolute paths."""
