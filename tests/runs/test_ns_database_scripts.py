@@ -22,7 +22,7 @@ ROOT = Path(__file__).resolve().parents[2]
 load = load_script
 
 
-def synthetic_ns_results(path, case_ids, fn):
+def synthetic_ns_results(path, case_ids, fn, level="tiny"):
     """A results directory of finished records whose outputs are fn(case_id, AR, k, Re) (no OpenFOAM)."""
     (path / "cases").mkdir(parents=True)
     by_id = {c[0]: c for c in grid.grid_cases()}
@@ -31,7 +31,7 @@ def synthetic_ns_results(path, case_ids, fn):
         d = ns_source.grid_design(ar, k, re)
         cl, cpf, cpp = fn(cid, ar, k, re)
         rec = {"case_id": cid, "aspect_ratio": ar, "reduced_frequency": k, "Re": re, "status": "done",
-               "design": d.to_dict(), "settings": RunSettings(level="tiny", n_periods=2).to_dict(),
+               "design": d.to_dict(), "settings": RunSettings(level=level, n_periods=2).to_dict(),
                "case_dir": d.case_name(), "solver": "synthetic", "solver_version": "test",
                "results": {"CL_mean": cl, "CP_aero_flap": cpf, "CP_aero_pitch": cpp, "cells": 1,
                            "n_steps": 1, "steps_per_period": 1.0, "n_periods": 2,
@@ -113,6 +113,30 @@ def test_compare_qs_ns_table(tmp_path):
     assert s["by_quantity"]["CP_aero_pitch"]["max_abs_pct"] == pytest.approx(20.0)
     assert set(s["by_level"]["aspect_ratio"]) == {"2", "4", "6"}
     assert (out / "compare_qs_ns.png").stat().st_size > 0
+
+
+def test_compare_mesh_levels(tmp_path):
+    """Point by point over the cases finished in both sets; the finer level is the reference."""
+    ids = ["AR0_k0_Re0", "AR0_k2_Re4", "AR4_k4_Re4"]
+    base = lambda cid, ar, k, re: (1.0 + k, 2.0 + ar / 10, 0.5)        # noqa: E731
+    synthetic_ns_results(tmp_path / "tiny", ids, base, level="tiny")
+    # the finer set has two of the three cases, <CL> 25 % and C_P,flap 20 % higher
+    synthetic_ns_results(tmp_path / "coarse", ids[:2], lambda *a: (1.25 * base(*a)[0], 1.2 * base(*a)[1], 0.5),
+                         level="coarse")
+    mod = load("compare_mesh_levels")
+    out = tmp_path / "cmp"
+    assert mod.main(["--coarse", str(tmp_path / "tiny" / "navier_stokes.csv"),
+                     "--fine", str(tmp_path / "coarse" / "navier_stokes.csv"), "--out", str(out)]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert (s["coarse_level"], s["fine_level"], s["n_cases"]) == ("tiny", "coarse", 2)
+    assert s["by_quantity"]["CL"]["mean_pct"] == pytest.approx(20.0)            # (1.25 - 1)/1.25
+    assert s["by_quantity"]["CP_aero_flap"]["max_pct"] == pytest.approx(100 * 0.2 / 1.2)
+    assert s["by_quantity"]["CP_aero_pitch"]["max_pct"] == pytest.approx(0.0)
+    rows = list(__import__("csv").DictReader((out / "compare_mesh_levels.csv").open()))
+    assert [r["case_id"] for r in rows] == ids[:2] and float(rows[0]["CL_tiny"]) == pytest.approx(1.2)
+    assert "| AR0_k0_Re0 | 2 | 0.2 | 100 |" in (out / "compare_mesh_levels.md").read_text()
+    with pytest.raises(ValueError, match="both data sets are at level 'tiny'"):
+        mod.compare(tmp_path / "tiny" / "navier_stokes.csv", tmp_path / "tiny" / "navier_stokes.csv")
 
 
 def test_fig6_quick_with_closing_the_loop(tmp_path):
