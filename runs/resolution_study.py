@@ -218,6 +218,15 @@ def _plot(rows, mesh, tsteps, per, results):
     plt.close(fig)
 
 
+def recorded_rows(results):
+    """How many finished cases ``results/results.csv`` records (0 if none)."""
+    path = Path(results) / "results.csv"
+    if not path.exists():
+        return 0
+    with open(path, newline="") as fh:
+        return sum(r["status"] == "done" for r in csv.DictReader(fh))
+
+
 def write_checks_index(root=RESULTS):
     """``root/checks.md``: one line per studied design (the Appendix A design in ``root`` and every
     per-design folder below it): Re, cells of the medium level, and the change of <CL> from each
@@ -305,6 +314,14 @@ def main(argv=None):
             print(f"{study} {st.level} Co {st.max_courant}: FAILED: {exc}", flush=True)
             row["status"] = f"failed: {exc.cause}"
         rows.append(row)
+        if not args.summarise_only:          # a running study records after every case
+            summary = summarise(rows, info, args.time_level, results)
+    if args.summarise_only and rows:
+        recorded = recorded_rows(results)
+        if len(rows) < recorded:
+            print(f"only {len(rows)} of the {recorded} recorded cases have their case directory under "
+                  f"{out / 'cases'}: the recorded results in {results} are kept as they are")
+            return 1
         summary = summarise(rows, info, args.time_level, results)
     if summary is None:
         print("no case finished: nothing recorded")

@@ -66,3 +66,8 @@ def test_tiny_mesh_case_runs_and_reads_back(tmp_path):
     (tmp_path / "rec" / "results.csv").unlink()
     assert mod.main(args + ["--summarise-only"]) == 0
     assert float(read_rows(tmp_path / "rec" / "results.csv")[0]["CL_mean"]) == cl
+    # a read-back from an out folder without the case directories keeps the recorded results
+    before = (tmp_path / "rec" / "results.csv").read_text()
+    assert mod.main(args[:-2] + ["--results", str(tmp_path / "rec"), "--out", str(tmp_path / "empty"),
+                                 "--summarise-only"]) == 1
+    assert (tmp_path / "rec" / "results.csv").read_text() == before
