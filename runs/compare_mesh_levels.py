@@ -45,16 +45,8 @@ def compare(coarse_path=COARSE, fine_path=FINE):
     lc, lf = level_of(coarse), level_of(fine)
     if lc == lf:
         raise ValueError(f"both data sets are at level {lc!r}: nothing to compare")
-    ci = {c: i for i, c in enumerate(coarse.case_ids)}
     rows = []
-    for j, cid in enumerate(fine.case_ids):
-        if cid not in ci:
-            continue
-        i = ci[cid]
-        for n in ("aspect_ratio", "reduced_frequency", "Re"):
-            if not np.isclose(coarse.inputs[n][i], fine.inputs[n][j], rtol=1e-9):
-                raise ValueError(f"case {cid}: {n} is {coarse.inputs[n][i]} in {coarse_path} but "
-                                 f"{fine.inputs[n][j]} in {fine_path}: the grids differ")
+    for cid, i, j in coarse.matched_cases(fine):
         r = {"case_id": cid, "aspect_ratio": float(fine.inputs["aspect_ratio"][j]),
              "k": float(fine.inputs["reduced_frequency"][j]), "Re": float(fine.inputs["Re"][j])}
         for q in QUANTITIES:

@@ -40,16 +40,8 @@ def eq7(ns, qs):
 def compare(ns_path=NS, qs_path=QS):
     """Rows (one per NS case present in both sets) and the summary dict."""
     ns, qs = Dataset.load(ns_path), Dataset.load(qs_path)
-    qi = {c: i for i, c in enumerate(qs.case_ids)}
     rows = []
-    for i, cid in enumerate(ns.case_ids):
-        if cid not in qi:
-            continue
-        j = qi[cid]
-        for n in ("aspect_ratio", "reduced_frequency", "Re"):
-            if not np.isclose(ns.inputs[n][i], qs.inputs[n][j], rtol=1e-9):
-                raise ValueError(f"case {cid}: {n} is {ns.inputs[n][i]} in {ns_path} but "
-                                 f"{qs.inputs[n][j]} in {qs_path}: the grids differ")
+    for cid, j, i in qs.matched_cases(ns):
         r = {"case_id": cid, "aspect_ratio": ns.inputs["aspect_ratio"][i],
              "k": ns.inputs["reduced_frequency"][i], "Re": ns.inputs["Re"][i]}
         for q in QUANTITIES:

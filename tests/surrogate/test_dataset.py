@@ -53,3 +53,12 @@ def test_append_concatenates_cases():
     b = Dataset("other", dict(a.inputs), dict(a.outputs), ["d", "e", "f"], {})
     both = a.append(b)
     assert both.n_cases == 6 and both.case_ids[-1] == "f"
+
+
+def test_matched_cases_pairs_shared_ids_and_refuses_other_grids():
+    a = _small()
+    b = a.subset(["c", "a"])
+    assert a.matched_cases(b) == [("c", 2, 0), ("a", 0, 1)]          # in b's order
+    other = Dataset("moved", {"aspect_ratio": [2], "reduced_frequency": [0.2], "Re": [150]}, {"CL": [1.0]}, ["a"], {})
+    with pytest.raises(ValueError, match="case a: Re is 100.0 in data set 'demo' but 150.0 in 'moved'"):
+        a.matched_cases(other)

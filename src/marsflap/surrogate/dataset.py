@@ -89,6 +89,23 @@ class Dataset:
                        dict(self.source), {k: [v[i] for i in rows] for k, v in self.provenance.items()},
                        dict(self.split), dict(self.variables))
 
+    def matched_cases(self, other):
+        """(case_id, index here, index in ``other``) of every case of ``other`` also in this set, in
+        ``other``'s order; raises ValueError where a shared case id has different inputs (the two sets
+        are on different grids), so point-by-point comparisons cannot pair unlike cases."""
+        here = {c: i for i, c in enumerate(self.case_ids)}
+        pairs = []
+        for j, cid in enumerate(other.case_ids):
+            if cid not in here:
+                continue
+            i = here[cid]
+            for n in self.inputs:
+                if n in other.inputs and not np.isclose(self.inputs[n][i], other.inputs[n][j], rtol=1e-9):
+                    raise ValueError(f"case {cid}: {n} is {self.inputs[n][i]} in data set {self.name!r} but "
+                                     f"{other.inputs[n][j]} in {other.name!r}: the grids differ")
+            pairs.append((cid, i, j))
+        return pairs
+
     def append(self, other):
         """Cases of ``self`` followed by those of ``other`` (same input and output columns)."""
         if set(other.inputs) != set(self.inputs) or set(other.outputs) != set(self.outputs):
