@@ -17,8 +17,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from marsflap.cfd.case import (CASE_FILE, LOCK_FILE, CaseBusyError, RunSettings, read_case_meta,
-                                  write_case, write_json_atomic)
+from marsflap.cfd.case import (CASE_FILE, LOCK_FILE, CaseBusyError, RunSettings, case_lock,
+                                  read_case_meta, write_case, write_json_atomic)
 from marsflap.cfd.cli import main as ns_main
 from marsflap.cfd.reader import summarise
 from marsflap.cfd.runner import (RESULTS_FILE, STATUS_FILE, Progress, case_state,
@@ -142,6 +142,69 @@ def test_second_writer_is_refused_naming_directory_and_pid(tmp_path):
         holder.wait()
     # the lock dies with its holder (even by SIGKILL)
     write_case(paper_like(), case, RunSettings(level="tiny", n_periods=3), overwrite=True)
+
+
+# A holder that has taken the flock but not yet written its PID (issue 23): it pauses between the
+# two steps, with a dead PID from an earlier SIGKILLed holder (or nothing) still in the file.
+_SLOW_HOLDER = """import fcntl, os, sys, time
+path, stale = sys.argv[1], sys.argv[2]
+fh = open(path, "a+")
+fh.seek(0); fh.truncate(); fh.write(stale); fh.flush()
+fcntl.flock(fh.fileno(), fcntl.LOCK_EX)
+print("locked", flush=True)
+time.sleep(0.2)
+fh.seek(0); fh.truncate(); fh.write(f"{os.getpid()}\\n"); fh.flush()
+time.sleep(60)
+"""
+
+
+@pytest.mark.parametrize("stale", ["", "dead"])
+def test_refusal_names_a_holder_that_has_not_yet_written_its_pid(tmp_path, monkeypatch, stale):
+    case = tmp_path / "case"
+    case.mkdir()
+    if stale == "dead":
+        gone = subprocess.Popen([sys.executable, "-c", "pass"])
+        gone.wait()
+        stale = f"{gone.pid}\n"
+    # a generous bound, so that the test checks the wait and not the machine's load
+    monkeypatch.setattr("marsflap.cfd.case.HOLDER_PID_WAIT", 10.0, raising=False)
+    holder = subprocess.Popen([sys.executable, "-c", _SLOW_HOLDER, str(case / LOCK_FILE), stale],
+                              stdout=subprocess.PIPE, text=True, env=_env())
+    try:
+        assert holder.stdout.readline().strip() == "locked"
+        with pytest.raises(CaseBusyError) as info:
+            with case_lock(case):
+                pass
+        assert info.value.pid == holder.pid
+        assert f"(PID {holder.pid}, lock " in str(info.value)
+    finally:
+        holder.kill()
+        holder.wait()
+    with case_lock(case):                              # and it dies with its holder
+        assert (case / LOCK_FILE).read_text().strip() == str(os.getpid())
+
+
+def test_refusal_of_a_holder_that_never_writes_a_pid_is_prompt(tmp_path):
+    """A foreign flock holder (no PID ever written) is refused within HOLDER_PID_WAIT, as unknown."""
+    from marsflap.cfd.case import HOLDER_PID_WAIT
+    case = tmp_path / "case"
+    case.mkdir()
+    holder = subprocess.Popen(
+        [sys.executable, "-c", "import fcntl, sys, time\nfh = open(sys.argv[1], 'a+')\n"
+         "fcntl.flock(fh.fileno(), fcntl.LOCK_EX)\nprint('locked', flush=True)\ntime.sleep(60)\n",
+         str(case / LOCK_FILE)], stdout=subprocess.PIPE, text=True, env=_env())
+    try:
+        assert holder.stdout.readline().strip() == "locked"
+        t0 = time.monotonic()
+        with pytest.raises(CaseBusyError, match=r"\(PID unknown, lock ") as info:
+            with case_lock(case):
+                pass
+        waited = time.monotonic() - t0
+        assert info.value.pid is None
+        assert waited >= HOLDER_PID_WAIT and waited < HOLDER_PID_WAIT + 30   # bounded, not blocking
+    finally:
+        holder.kill()
+        holder.wait()
 
 
 @pytest.fixture(scope="module")

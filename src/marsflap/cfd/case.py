@@ -35,6 +35,7 @@ import math
 import os
 import re
 import shutil
+import time
 from pathlib import Path
 
 import numpy as np
@@ -84,28 +85,65 @@ def _pid_in(lock_path):
         return None
 
 
+def _pid_alive(pid):
+    """True when a process with this PID exists (ours to signal or not)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+#: how long (s) a refused process waits for the lock's holder to have written its PID.  The holder
+#: writes it microseconds after taking the lock; the bound only covers a holder descheduled in that
+#: gap on a loaded machine, and is kept well under a second so a refusal stays prompt.
+HOLDER_PID_WAIT = 0.5
+
+
+def _try_lock(fh, path, case_dir):
+    """Take the lock on ``fh`` without blocking, or raise CaseBusyError naming the holder's PID.
+
+    The holder writes its PID only after ``flock`` succeeds, and empties the file just before it
+    unlocks; a process killed while holding leaves its (dead) PID behind for the next holder to
+    overwrite.  So a refused process can see an empty file or a dead PID for a moment: it waits,
+    at most HOLDER_PID_WAIT, for a live PID, re-trying the lock on every look, so that a holder
+    that has just let go is not reported at all."""
+    deadline = None
+    while True:
+        try:
+            fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+            return
+        except OSError as exc:
+            if exc.errno not in (errno.EAGAIN, errno.EACCES, errno.EWOULDBLOCK):
+                raise
+        pid = _pid_in(path)
+        now = time.monotonic()
+        deadline = deadline if deadline is not None else now + HOLDER_PID_WAIT
+        if (pid is not None and _pid_alive(pid)) or now >= deadline:
+            if pid is not None and not _pid_alive(pid):
+                pid = None
+            raise CaseBusyError(f"case {case_dir} is in use by another marsflap process "
+                                f"(PID {pid if pid is not None else 'unknown'}, lock {path}): "
+                                f"wait for it to finish or stop that process", str(case_dir), pid)
+        time.sleep(0.005)
+
+
 @contextlib.contextmanager
 def case_lock(case_dir):
     """Hold the exclusive lock of ``case_dir`` (``fcntl.flock`` on its LOCK_FILE, which then holds
     this process's PID) for the duration of the block; CaseBusyError naming the directory and the
-    holder's PID when another process holds it.  The lock is released when the block ends or the
-    process dies (also by SIGKILL), so a dead holder never blocks the next run.  Tools a run starts
-    do not inherit the lock (``subprocess`` closes file descriptors)."""
+    holder's PID when another process holds it (:func:`_try_lock` waits briefly for a holder that
+    has taken the lock but not yet written its PID).  The lock is released when the block ends or
+    the process dies (also by SIGKILL), so a dead holder never blocks the next run.  Tools a run
+    starts do not inherit the lock (``subprocess`` closes file descriptors)."""
     case_dir = Path(case_dir)
     case_dir.mkdir(parents=True, exist_ok=True)
     path = case_dir / LOCK_FILE
     fh = open(path, "a+")
     try:
-        try:
-            fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError as exc:
-            if exc.errno not in (errno.EAGAIN, errno.EACCES, errno.EWOULDBLOCK):
-                raise
-            pid = _pid_in(path)
-            raise CaseBusyError(f"case {case_dir} is in use by another marsflap process "
-                                f"(PID {pid if pid is not None else 'unknown'}, lock {path}): "
-                                f"wait for it to finish or stop that process", str(case_dir),
-                                pid) from None
+        _try_lock(fh, path, case_dir)
         fh.seek(0)
         fh.truncate()
         fh.write(f"{os.getpid()}\n")
