@@ -345,6 +345,9 @@ class MeshLayout:
     edge_refined: list = dataclasses.field(default_factory=list)
     cells: int = 0            #: cell count of the finished mesh (cell_count)
     wing_faces_per_side: int = 0   #: faces of each wing patch after the edge levels
+    #: leading-edge x of each strip (a multiple of h): empty for a straight leading edge at x = 0
+    #: (the quarter ellipse); a planform with its pitch axis behind the leading edge sets it
+    strip_x_le: list = dataclasses.field(default_factory=list)
 
 
 def _snap_out(value, step, direction):
@@ -366,8 +369,17 @@ def mesh_layout(design: FlappingDesign, level: ResolutionLevel,
     c, R, c_root = design.c, design.R, design.c_root
     h = c / level.cells_per_chord
     h0 = h * 2 ** N_REFINE
-    wing_lo = np.array([-c_root, 0.0, 0.0])
-    wing_hi = np.array([0.0, R, 0.0])
+    if design.planform is None:     # the quarter ellipse: exactly as every earlier case
+        wing_lo = np.array([-c_root, 0.0, 0.0])
+        wing_hi = np.array([0.0, R, 0.0])
+    else:
+        if refinement != "uniform":
+            raise ValueError(f"refinement = {refinement!r} supports the quarter-elliptic planform only "
+                             f"(its edge boxes follow the straight leading edge and the ellipse); "
+                             f"planform {design.planform.name!r} allows 'uniform' only")
+        x_lo, x_hi = design.chord_extent
+        wing_lo = np.array([x_lo, 0.0, 0.0])
+        wing_hi = np.array([x_hi, R, 0.0])
 
     def box(margin, step):
         lo = [_snap_out(v - margin, step, -1) for v in wing_lo]
@@ -381,20 +393,27 @@ def mesh_layout(design: FlappingDesign, level: ResolutionLevel,
 
     # staircase planform: strips of width h; n cells per strip so that n h = strip-mean chord
     n_strips = int(round(R / h))
-    strips, area = [], 0.0
+    strips, area, x_le = [], 0.0, []
     edges = np.linspace(0.0, n_strips * h, n_strips + 1)
+    a = design.pitch_axis_fraction
     for y0, y1 in zip(edges[:-1], edges[1:]):
         eta = np.linspace(min(y0, R), min(y1, R), 41) / R
-        chord_mean = c_root * np.trapezoid(np.sqrt(np.clip(1.0 - eta ** 2, 0.0, None)),
-                                           eta * R) / h if y1 <= R + 1e-12 else 0.0
+        if design.planform is None:
+            chord_mean = c_root * np.trapezoid(np.sqrt(np.clip(1.0 - eta ** 2, 0.0, None)),
+                                               eta * R) / h if y1 <= R + 1e-12 else 0.0
+        else:       # the planform's chord distribution (its pitch axis a chord behind the LE)
+            chord_mean = (np.trapezoid(design.chord(eta), eta * R) / h if y1 <= R + 1e-12 else 0.0)
         n = int(round(chord_mean / h))
         if n > 0:
             strips.append((float(y0), float(y1), n * h))
             area += n * h * h
+            if design.planform is not None:
+                x_le.append(float(round(a * n) * h))
     n_edge = REFINEMENTS[refinement]
     e_boxes = [edge_boxes(design, EDGE_HALF_WIDTH[i] * c, h / 2 ** i) for i in range(n_edge)]
     layout = MeshLayout(h=h, h0=h0, domain=dom, n_cells=n_cells, boxes=boxes, strips=strips,
-                        meshed_area=area, edge_boxes=e_boxes, h_min=h / 2 ** n_edge)
+                        meshed_area=area, edge_boxes=e_boxes, h_min=h / 2 ** n_edge,
+                        strip_x_le=x_le)
     layout.edge_refined, layout.wing_faces_per_side = edge_refinement(layout)
     layout.cells = cell_count(layout)
     return layout
@@ -449,7 +468,9 @@ def edge_refinement(layout: MeshLayout):
     with the cells on both sides of it (the boxes are symmetric in z)."""
     h = layout.h
     cells = _grid_centres(*layout.boxes[-1], h)
-    faces = np.array([[-(j + 0.5) * h, y0 + 0.5 * h, 0.0] for y0, _, chord in layout.strips
+    x_le = layout.strip_x_le or [0.0] * len(layout.strips)
+    faces = np.array([[xl - (j + 0.5) * h, y0 + 0.5 * h, 0.0]
+                      for (y0, _, chord), xl in zip(layout.strips, x_le)
                       for j in range(int(round(chord / h)))]).reshape(-1, 3)
     refined, size = [], h
     offsets = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)]) * 0.25
@@ -706,8 +727,12 @@ def _write_case_files(design, case_dir, settings, n_procs, layout, meta):
     # bounds (h_min is h for uniform meshes: their files stay as they were)
     eps = 0.25 * (layout.h_min or layout.h)
     # boxToFace reads a flat list of corner pairs: ((min) (max) (min) (max) ...)
-    boxes = [corner for y0, y1, chord in layout.strips
-             for corner in ([-chord + eps, y0 + eps, -eps], [-eps, y1 - eps, eps])]
+    if layout.strip_x_le:       # a planform with its leading edge ahead of the span axis
+        boxes = [corner for (y0, y1, chord), xl in zip(layout.strips, layout.strip_x_le)
+                 for corner in ([xl - chord + eps, y0 + eps, -eps], [xl - eps, y1 - eps, eps])]
+    else:
+        boxes = [corner for y0, y1, chord in layout.strips
+                 for corner in ([-chord + eps, y0 + eps, -eps], [-eps, y1 - eps, eps])]
     write_dict(sysd / "topoSetDict.wing", "topoSetDict", {"actions": [
         {"name": "wingFaces", "type": "faceSet", "action": "new", "source": "boxToFace",
          "boxes": boxes},

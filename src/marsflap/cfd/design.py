@@ -12,7 +12,9 @@ eq. 3-4 functions the sizing and power models call (``marsflap.physics.waveforms
 table of the OpenFOAM case and the sizing cannot drift apart.  :class:`RevolvingKinematics` is the
 constant-angle revolving wing used for the validation against Dickinson, Lehmann & Sane (1999);
 :class:`InsectKinematics` the model fruit-fly flapping of Sun & Tang (2002) and Wu & Sun (2004)
-used for the flapping-wing validation.
+used for the flapping-wing validation; :class:`LiNabawyKinematics` its variant with the trapezoidal
+stroke-speed profile of Li & Nabawy (2022).  A :class:`BetaPlanform` replaces the default
+quarter ellipse by Ellington's beta-function chord distribution (Li & Nabawy's wings).
 """
 
 from __future__ import annotations
@@ -26,7 +28,8 @@ import numpy as np
 
 from marsflap.physics import waveforms
 from marsflap.physics.validation import check_range
-from marsflap.physics.wing import R2_HAT, ROOT_TO_MEAN_CHORD
+from marsflap.physics.wing import (R2_HAT, ROOT_TO_MEAN_CHORD, beta_chord_distribution,
+                                   beta_planform_parameters, chord_distribution)
 
 #: Ranges the mesh generator of :mod:`marsflap.cfd.case` supports (see ``docs/openfoam.md``).
 #: AR: the refinement boxes are laid out in chords and the cell count grows with AR; below 1.5
@@ -195,6 +198,110 @@ class InsectKinematics:
 
 
 @dataclasses.dataclass(frozen=True)
+class LiNabawyKinematics(InsectKinematics):
+    """Hovering kinematics of Li & Nabawy (2022), "Wing planform effect on the aerodynamics of insect
+    wings", Insects 13(5):459: :class:`InsectKinematics`' symmetrical raised-cosine flips with a
+    trapezoidal stroke-speed profile with sinusoidal ramps instead of the simple harmonic stroke.
+
+    Source of the exact functions: their kinematics generator, repository
+    lhooz/flapping_wing_motion_scripts, ``kinematic_functions.py`` (``kf`` for the stroke rate,
+    ``kf_continuous`` for the pitch rate, combined by ``sinu_continuous_kinematic_function``) with
+    the parameters of ``flapping_benchmark_3d_wing_motions.py`` (flapping_acceleration_time_fraction
+    0.25, pitching_time_fraction 0.25, no delays, 160 deg stroke, f = 1 Hz, 1501 table points per
+    cycle); the tables it wrote are ``3dbm_kinematic_cases_re100/*.dat`` there.
+
+    * stroke rate (their ``kf``): about each reversal the stroke speed passes through zero with a
+      sine ramp, |dphi/dt| = Omega sin(pi s / (2 tau)) for the time s from (or to) the reversal
+      below tau = ``stroke_ramp_fraction`` T / 2, and Omega in between (a plateau); the stroke
+      accelerates and decelerates over ``stroke_ramp_fraction`` of the period around each
+      reversal.  Omega follows from the stroke amplitude: Phi = Omega T (1/2 - a + 2a/pi),
+      a = ``stroke_ramp_fraction`` (their 391.06 deg/s for 160 deg at 1 Hz, a = 0.25);
+    * pitch (their ``kf_continuous``): dalpha/dt = (A_rate/2)(1 + cos(2 pi s / (a_r T / 2))) over
+      |s| < a_r T / 4 about each reversal, 0 elsewhere: the same raised-cosine flip as
+      :class:`InsectKinematics` with ``rotation_fraction`` a_r (their 0.25, so that the pitch
+      rotation takes 25 % of the cycle, symmetric about reversal); alpha_m 45 deg: +-45 deg pitch;
+    * phase: t = 0 is a stroke reversal in mid-flip (their tables start at phi = +Phi/2 minus
+      their offset, alpha = 0, i.e. the wing vertical), phi decreases over the first half-stroke
+      while alpha > 0, as in :class:`InsectKinematics`.
+
+    The mean stroke speed at R2 over a half-stroke is 2 Phi f R2 (their reference velocity), as for
+    the harmonic stroke (``reference_speed``).
+    """
+
+    stroke_ramp_fraction: float = 0.25   #: stroke acceleration + deceleration time / period (-)
+    name: str = "li-nabawy"
+
+    def __post_init__(self):
+        super().__post_init__()
+        check_range("LiNabawyKinematics stroke_ramp_fraction", self.stroke_ramp_fraction, 0.0, 0.5,
+                    low_inclusive=False)
+
+    @property
+    def stroke_rate_amplitude(self):
+        """Omega, the plateau flap rate (rad/s): Phi = Omega T (1/2 - a + 2a/pi)."""
+        a = self.stroke_ramp_fraction
+        return self.Phi / (self.period * (0.5 - a + 2.0 * a / math.pi))
+
+    def angles(self, t):
+        """phi, dphi/dt, alpha, dalpha/dt (rad, rad/s) at times t (s); vectorised."""
+        t = np.asarray(t, dtype=float)
+        _, _, alpha, dalpha = super().angles(t)
+        T, W = self.period, self.stroke_rate_amplitude
+        tau = 0.5 * self.stroke_ramp_fraction * T        # one ramp (reversal to full speed)
+        half = 0.5 * T
+        n = np.floor(t / half)                            # half-stroke index: even, phi decreasing
+        s = t - n * half                                  # time since the last reversal, [0, T/2)
+        sign = np.where(np.mod(n, 2) == 0, -1.0, 1.0)
+        ramp = 2.0 * tau / math.pi                        # displacement of one ramp / Omega
+        s_end = half - tau
+        up, down = s < tau, s > s_end
+        speed = np.where(up, np.sin(0.5 * math.pi * s / np.where(up, tau, 1.0)), 1.0)
+        speed = np.where(down, np.sin(0.5 * math.pi * (half - s) / tau), speed)
+        disp = np.where(up, ramp * (1.0 - np.cos(0.5 * math.pi * s / tau)),
+                        ramp + (s - tau))
+        disp = np.where(down, ramp + (s_end - tau) + ramp * np.sin(0.5 * math.pi * (s - s_end) / tau),
+                        disp)
+        phi = -sign * 0.5 * self.Phi + sign * W * disp
+        dphi = sign * W * speed
+        return phi, dphi, alpha, dalpha
+
+
+#: the planforms a FlappingDesign can carry besides the default quarter ellipse (``planform=None``)
+@dataclasses.dataclass(frozen=True)
+class BetaPlanform:
+    """Ellington's (1984) beta-function planform, as Li & Nabawy (2022) built their wings: chord
+    c(eta R) = c beta(eta; r1_hat, r2_hat) (``marsflap.physics.wing.beta_chord_distribution``, with
+    its sources), pitch axis at ``pitch_axis_fraction`` of the local chord behind the leading edge.
+
+    Li & Nabawy's AR 3, r1_hat 0.5 wing (lhooz/threeD_insectWings, ``wing_geometry/
+    ar3.0_ofs0.0_r1h0.5.STL``: R = 180 mm, 3 mm thick, leading edge at 0.25 c(r) ahead of the span
+    axis) has r2_hat 0.5593 (their ``wplanform_data_re100.csv``; 0.559 in the paper's text).
+    """
+
+    r1_hat: float = 0.5                 #: radius of the first moment of area / R (-)
+    r2_hat: float = 0.559               #: radius of the second moment of area / R (-)
+    pitch_axis_fraction: float = 0.25   #: pitch (span) axis behind the leading edge / local chord
+    name: str = "beta"
+
+    def __post_init__(self):
+        beta_planform_parameters(self.r1_hat, self.r2_hat)     # raises for a non-beta pair
+        check_range("BetaPlanform pitch_axis_fraction", self.pitch_axis_fraction, 0.0, 1.0)
+
+    def chord(self, eta, c):
+        """Local chord (m) at span fraction eta for mean chord c (m)."""
+        return c * beta_chord_distribution(eta, self.r1_hat, self.r2_hat)
+
+    def max_chord(self, c):
+        """Largest local chord (m): at eta = (p - 1)/(p + q - 2) (the mode of the distribution)."""
+        p, q = beta_planform_parameters(self.r1_hat, self.r2_hat)
+        eta = (p - 1.0) / (p + q - 2.0) if p > 1 and q > 1 else 0.5
+        return float(self.chord(np.array([eta]), c)[0])
+
+
+PLANFORMS = {"beta": BetaPlanform}
+
+
+@dataclasses.dataclass(frozen=True)
 class FlappingDesign:
     """A sized wing and its motion, in SI units (the case is run dimensional, exactly as sized)."""
 
@@ -207,6 +314,9 @@ class FlappingDesign:
     mass: float = float("nan")   #: vehicle mass (kg), for 2<L>/W
     g: float = float("nan")      #: gravitational acceleration (m/s^2)
     label: str = ""              #: free text kept in the case metadata
+    #: None: the quarter ellipse with a straight leading edge (section 2.2, every design before this
+    #: option; left out of the identity, so their case names stay); else a BetaPlanform
+    planform: object = None
 
     # --- geometry (section 2.2) -------------------------------------------------------------
     @property
@@ -221,13 +331,38 @@ class FlappingDesign:
 
     @property
     def c_root(self):
-        """Root chord of the quarter ellipse, c_root = 4c/pi."""
+        """Root chord of the quarter ellipse, c_root = 4c/pi (with a BetaPlanform: its largest
+        chord, the chordwise extent the mesh boxes are laid out on)."""
+        if self.planform is not None:
+            return self.planform.max_chord(self.c)
         return ROOT_TO_MEAN_CHORD * self.c
 
     @property
     def R2(self):
-        """Radius of the second moment of area, R2 = r2 R with r2 = 1/2."""
+        """Radius of the second moment of area, R2 = r2 R with r2 = 1/2 (a BetaPlanform's r2_hat)."""
+        if self.planform is not None:
+            return self.planform.r2_hat * self.R
         return R2_HAT * self.R
+
+    @property
+    def pitch_axis_fraction(self):
+        """Pitch axis behind the leading edge / local chord: 0 (straight leading edge) by default."""
+        return 0.0 if self.planform is None else self.planform.pitch_axis_fraction
+
+    def chord(self, eta):
+        """Local chord (m) at span fraction eta = y/R of this design's planform."""
+        if self.planform is not None:
+            return self.planform.chord(eta, self.c)
+        return chord_distribution(np.asarray(eta, dtype=float), self.c_root)
+
+    @property
+    def chord_extent(self):
+        """(x_min, x_max) of the planform in the wing frame (x up, span axis at x = 0): (-c_root, 0)
+        for the quarter ellipse, (-(1 - a) c_max, a c_max) with the pitch axis at a of the chord."""
+        a = self.pitch_axis_fraction
+        if a == 0.0:
+            return -self.c_root, 0.0
+        return -(1.0 - a) * self.c_root, a * self.c_root
 
     @property
     def nu(self):
@@ -281,6 +416,8 @@ class FlappingDesign:
     def _raw_dict(self):
         d = {k: getattr(self, k) for k in ("c", "R", "rho", "mu", "U_ref", "mass", "g", "label")}
         d["kinematics"] = dataclasses.asdict(self.kinematics)
+        if self.planform is not None:     # the quarter ellipse stays out: earlier keys unchanged
+            d["planform"] = dataclasses.asdict(self.planform)
         d["derived"] = {"aspect_ratio": self.aspect_ratio, "Re": self.Re, "S": self.S,
                         "c_root": self.c_root, "R2": self.R2, "nu": self.nu, "f": self.f,
                         "period": self.period,
@@ -291,8 +428,11 @@ class FlappingDesign:
     def from_dict(cls, d):
         kin = dict(d["kinematics"])
         kcls = {"paper": PaperKinematics, "revolving": RevolvingKinematics,
-                "insect": InsectKinematics}[kin["name"]]
+                "insect": InsectKinematics, "li-nabawy": LiNabawyKinematics}[kin["name"]]
         kw = {k: d[k] for k in ("c", "R", "rho", "mu", "U_ref", "mass", "g", "label")}
+        if d.get("planform") is not None:
+            pl = dict(d["planform"])
+            kw["planform"] = PLANFORMS[pl["name"]](**pl)
         for k in ("mass", "g"):        # null: not given
             kw[k] = float("nan") if kw[k] is None else kw[k]
         return cls(kinematics=kcls(**kin), **kw)

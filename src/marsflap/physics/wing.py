@@ -32,6 +32,47 @@ def chord_distribution(eta, c_root):
     return c_root * np.sqrt(np.clip(1.0 - eta ** 2, 0.0, None))
 
 
+def beta_planform_parameters(r1_hat, r2_hat):
+    """Exponents (p, q) of Ellington's beta-function chord distribution for given r1_hat, r2_hat.
+
+    Source: C. P. Ellington (1984), "The aerodynamics of hovering insect flight. II. Morphological
+    parameters", Phil. Trans. R. Soc. Lond. B 305:17-40 (the beta-distribution fit of insect wing
+    planforms), as used by Li & Nabawy (2022), "Wing planform effect on the aerodynamics of insect
+    wings", Insects 13(5):459 (their planforms; tables in lhooz/flapping_wing_motion_scripts,
+    ``wplanform_data_re100.csv``):
+
+        p = r1 (r1 (1 - r1) / (r2^2 - r1^2) - 1),   q = (1 - r1) (r1 (1 - r1) / (r2^2 - r1^2) - 1)
+
+    so that the beta distribution on [0, 1] has mean r1_hat and second moment r2_hat^2.  r1_hat 0.5,
+    r2_hat = sqrt(5/16) = 0.559 give p = q = 3/2, c ~ sqrt(eta (1 - eta)): a symmetric ellipse.
+    Raises ValueError naming the value when r1_hat is not in (0, 1) or r2_hat^2 not in
+    (r1_hat^2, r1_hat) (a beta distribution needs 0 < variance < r1 (1 - r1)).
+    """
+    r1, r2 = float(r1_hat), float(r2_hat)
+    if not 0.0 < r1 < 1.0:
+        raise ValueError(f"r1_hat = {r1!r} is outside the allowed range (0, 1)")
+    if not r1 ** 2 < r2 ** 2 < r1:
+        raise ValueError(f"r2_hat = {r2!r} is outside the allowed range (r1_hat, sqrt(r1_hat)) = "
+                         f"({r1:g}, {r1 ** 0.5:.6g}) for r1_hat = {r1:g}")
+    k = r1 * (1.0 - r1) / (r2 ** 2 - r1 ** 2) - 1.0
+    return r1 * k, (1.0 - r1) * k
+
+
+def beta_chord_distribution(eta, r1_hat, r2_hat):
+    """Local chord over the mean chord, c(eta R)/c = eta^(p-1) (1 - eta)^(q-1) / B(p, q), of
+    Ellington's (1984) beta-function planform (:func:`beta_planform_parameters` gives p, q and the
+    sources).  Its integral over eta in [0, 1] is 1 (S = c R) and its moments are r1_hat, r2_hat^2.
+    Zero outside [0, 1]."""
+    from scipy.special import beta as beta_fn
+
+    p, q = beta_planform_parameters(r1_hat, r2_hat)
+    eta = np.asarray(eta, dtype=float)
+    e = np.clip(eta, 0.0, 1.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        val = e ** (p - 1.0) * (1.0 - e) ** (q - 1.0) / beta_fn(p, q)
+    return np.where((eta >= 0.0) & (eta <= 1.0) & np.isfinite(val), val, 0.0)
+
+
 def tip_speed(mach_max, speed_of_sound, r2=R2_HAT):
     """Eq. 8-9: U_tip = M_max a and U_ref = r2 U_tip."""
     u_tip = mach_max * speed_of_sound
