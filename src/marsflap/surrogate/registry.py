@@ -83,12 +83,22 @@ def file_stamp(path):
     return tuple(out)
 
 
+def check_model_files(directory):
+    """Load every network of a model directory (each ``*.npz`` with its manifest), so that a corrupt,
+    truncated or edited file is reported, naming it (:class:`ModelFileError`), when the model is first
+    used, not when a later option happens to need that output.  Cached per file version."""
+    for npz in sorted(Path(directory).glob("*.npz")):
+        path = npz.with_suffix("")
+        _load_cached(str(directory), path.name, file_stamp(path))
+
+
 def _load(directory, output):
     path = Path(directory) / output
     if not path.with_suffix(".npz").exists():
         available = sorted(p.stem for p in Path(directory).glob("*.npz"))
         raise ValueError(f"surrogate model in {directory} has no network for output {output!r}; "
                          f"it has: {', '.join(available) or 'none'}")
+    check_model_files(directory)
     return _load_cached(str(directory), output, file_stamp(path))
 
 
