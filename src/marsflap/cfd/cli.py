@@ -13,10 +13,15 @@ import signal
 import sys
 
 
+#: the ``ns --help`` text (plain text: argparse prints it as it stands)
+DESCRIPTION = ("Navier-Stokes verification with OpenFOAM: write a case for a sized design, run it "
+               "(mesh and solve), show the results of a finished case.")
+
+
 def add_ns_parser(subparsers):
     """Add the ``ns`` command (with run/write/show) to an argparse ``subparsers`` object."""
     ns = subparsers.add_parser("ns", help="Navier-Stokes verification with OpenFOAM",
-                               description=__doc__.splitlines()[0])
+                               description=DESCRIPTION)
     sub = ns.add_subparsers(dest="ns_command", required=True)
     _fill_subcommands(sub)
     ns.set_defaults(func=handle_ns)
@@ -67,7 +72,7 @@ def handle_ns(args, prog="marsflap ns"):
     """Run one ``ns`` subcommand; return the process exit code (0 ok, 1 failed, 2 bad input).  Errors
     are one line on stderr, ``<prog>: error: ...`` (``marsflap COMMAND: error:`` as every marsflap
     command)."""
-    from marsflap.cfd.case import RunSettings, json_text, write_case
+    from marsflap.cfd.case import RunSettings, json_text, read_case_meta, write_case
     from marsflap.cfd.design import design_from_sizing
     from marsflap.cfd.runner import (CaseBusyError, CaseFailedError, CaseInterruptedError,
                                         OpenFOAMNotFoundError, case_state, check_results,
@@ -90,6 +95,7 @@ def handle_ns(args, prog="marsflap ns"):
                   f"Re {d.Re:.1f}, AR {d.aspect_ratio:.2f})")
             return 0
         else:
+            read_case_meta(args.case_dir)   # a directory that is not a case: say so (exit 2)
             state, res, why = check_results(args.case_dir)
             if res is None:
                 _, msg = case_state(args.case_dir)
@@ -124,7 +130,7 @@ def main(argv=None):
     # a SIGTERM (e.g. ExternalCodeComp's timeout) unwinds through the runner, which then stops
     # the OpenFOAM tool it started instead of leaving it running
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
-    ap = argparse.ArgumentParser(prog="python -m marsflap.cfd")
+    ap = argparse.ArgumentParser(prog="python -m marsflap.cfd", description=DESCRIPTION)
     sub = ap.add_subparsers(dest="ns_command", required=True)
     _fill_subcommands(sub)
     return handle_ns(ap.parse_args(argv), prog="python -m marsflap.cfd")
