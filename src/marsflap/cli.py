@@ -125,7 +125,13 @@ def _has_power_model():
     return True
 
 
+#: the domain-check hint of the API (an option) and of the command line (a flag)
+DOMAIN_HINT = ("Set domain_check='warn' to accept extrapolation.",
+               "Use --domain-check warn to accept extrapolation.")
+
+
 def _size(args):
+    import openmdao.api as om
     from .api import size_design
     from .surrogate.registry import describe, missing_output_message
     power = _has_power_model()
@@ -150,12 +156,15 @@ def _size(args):
             power_missing += ("; give a model that has them with --phase-surrogate (e.g. navier-stokes-v2) or "
                               "use --power-model upper-bound")
             power = False
-    res = size_design(args.mass, args.aspect_ratio, args.reduced_frequency, mach_max=args.mach_max,
-                      atmosphere=args.atmosphere, altitude=args.altitude, k_convention=args.k_convention,
-                      surrogate=args.surrogate, domain_check=args.domain_check, power=power,
-                      battery_fraction=args.battery_fraction, power_surrogate=args.power_surrogate,
-                      inertia=args.inertia, local_mach_limit=args.local_mach_limit,
-                      power_model=args.power_model, phase_surrogate=args.phase_surrogate)
+    try:
+        res = size_design(args.mass, args.aspect_ratio, args.reduced_frequency, mach_max=args.mach_max,
+                          atmosphere=args.atmosphere, altitude=args.altitude, k_convention=args.k_convention,
+                          surrogate=args.surrogate, domain_check=args.domain_check, power=power,
+                          battery_fraction=args.battery_fraction, power_surrogate=args.power_surrogate,
+                          inertia=args.inertia, local_mach_limit=args.local_mach_limit,
+                          power_model=args.power_model, phase_surrogate=args.phase_surrogate)
+    except om.AnalysisError as err:         # the API's option, as the flag that sets it here
+        raise om.AnalysisError(str(err).replace(*DOMAIN_HINT)) from err
     record = {"mass_kg": args.mass, "aspect_ratio": args.aspect_ratio, "reduced_frequency": args.reduced_frequency,
               "mach_max": args.mach_max, "atmosphere": args.atmosphere, "k_convention": args.k_convention}
     if args.altitude is not None:
@@ -306,6 +315,7 @@ def user_errors():
 
 def build_parser():
     from .physics.power import POWER_MODEL_DEFAULT, POWER_MODELS
+    from .surrogate.registry import DEFAULT_MODEL, MODELS
     parser = _Parser(prog="marsflap", description="Size bioinspired flapping-wing vehicles "
                      "to hover on Mars (Pohly et al. 2021) with OpenMDAO.")
     parser.add_argument("--debug", action="store_true",
@@ -322,10 +332,15 @@ def build_parser():
                       help="altitude in m (mars-glenn, earth-isa; default 0); an error with mars-paper")
     size.add_argument("--k-convention", default="paper", choices=["paper", "consistent"],
                       help="eq. 13 as printed (paper) or consistent with Table 1")
-    size.add_argument("--surrogate", default="default", help="surrogate model name or directory")
+    size.add_argument("--surrogate", default="default",
+                      help=f"surrogate model: a registered name ({', '.join(sorted(MODELS))}; default "
+                           f"{DEFAULT_MODEL}) or the directory of a model trained with marsflap train")
     size.add_argument("--power-surrogate", default=None,
                       help="model of the aerodynamic power coefficients (default: --surrogate's)")
-    size.add_argument("--domain-check", default="raise", choices=["raise", "warn", "ignore"])
+    size.add_argument("--domain-check", default="raise", choices=["raise", "warn", "ignore"],
+                      help="a design whose converged (AR, k, Re) lies outside the surrogate's training domain: "
+                           "raise an error (default), warn and extrapolate, or ignore it; the out-of-domain "
+                           "flag is reported in every mode")
     size.add_argument("--battery-fraction", type=float, default=0.5,
                       help="battery mass / vehicle mass for the flight time (default 0.5)")
     size.add_argument("--inertia", default="paper",

@@ -29,6 +29,7 @@ from ..components.tip_speed import TipSpeed
 from ..components.wing_geometry import WingGeometry
 from ..components.wing_lift import WingLift
 from ..physics.atmosphere import PRESETS, check_preset
+from ..surrogate.registry import DEFAULT_MODEL, MODELS
 
 
 class NamedFailureNewtonSolver(om.NewtonSolver):
@@ -124,7 +125,8 @@ def declare_sizing_options(options):
     options.declare("k_convention", default="paper", values=K_CONVENTIONS,
                     desc="form of eq. 13: the paper's, or the consistent one")
     options.declare("surrogate", default="default", types=str,
-                    desc="surrogate models (<CL>, C_P): a shipped name ('navier-stokes', the default, or 'quasi-steady') or a model directory")
+                    desc=f"surrogate models (<CL>, C_P): a registered name ({', '.join(sorted(MODELS))}; "
+                         f"{DEFAULT_MODEL!r} by default) or a model directory")
     options.declare("domain_check", default="raise", values=DOMAIN_CHECK_MODES,
                     desc="converged designs outside the surrogates' training domain: raise/warn/ignore")
     options.declare("maxiter", default=20, types=int, desc="Newton iteration limit of the sizing")
