@@ -199,3 +199,306 @@ def test_ctrl_c_is_one_line_and_status_130(monkeypatch, capsys):
     monkeypatch.delenv("MARSFLAP_DEBUG", raising=False)
     assert cli.main(["size"]) == 130
     assert capsys.readouterr().err == "marsflap size: interrupted\n"
+
+
+# ------------------------------------------------------------------------------------------------
+# The whole "Bad input" table of the README, row by row: the rows above with a complete `marsflap`
+# command run through main; every other row has its runner here, which makes the situation it
+# describes (a damaged model file, a held lock, a stale status ...) and runs the terminal program.
+# ------------------------------------------------------------------------------------------------
+README = Path(__file__).resolve().parents[1] / "README.md"
+NS_DESIGN = ["--c", "0.06", "--R", "0.24", "--f", "26", "--Phi", "35.8", "--rho", "0.0174",
+             "--mu", "1.485e-5", "--U-ref", "12.25", "--level", "tiny", "--n-periods", "2"]
+
+
+def _readme_table():
+    """[(first cell, [backtick spans of the second cell], second cell)] of the Bad input table."""
+    import re
+    section = README.read_text().split("\n## Bad input\n", 1)[1].split("\n## ", 1)[0]
+    rows = []
+    for line in section.splitlines():
+        if not line.startswith("| ") or line.startswith("| bad input"):
+            continue
+        first, second = line[2:-2].split(" | ")
+        rows.append((first, re.findall(r"`([^`]+)`", second), second))
+    return rows
+
+
+def _pattern(documented, **paths):
+    """A regex of a documented message: '…' stands for any text, DIR / CASE for the paths made,
+    N for a number."""
+    import re
+    pattern = re.escape(documented).replace("…", ".*?")
+    for name, path in paths.items():
+        pattern = pattern.replace(name, re.escape(str(path)))
+    return re.sub(r"(?<![A-Za-z_])N(?![A-Za-z_])", r"\\d+", pattern)
+
+
+def _assert_documented(documented, produced, **paths):
+    import re
+    pattern = _pattern(documented, **paths)
+    # a message documented from 'error:' on is printed after its command's 'marsflap ns: '
+    ok = (re.search(pattern + "$", produced) if documented.startswith(("error:", "interrupted:", "results of"))
+          else re.fullmatch(pattern, produced))
+    assert ok, (documented, produced)
+
+
+def _stderr_line(proc, status=2):
+    return assert_one_line_error(proc, status=status)
+
+
+def _model_dir(tmp_path, damage):
+    model = tmp_path / "model"
+    shutil.copytree(QS_MODEL, model)
+    damage(model)
+    return model
+
+
+def _edit_weights(model):
+    import numpy as np
+    with np.load(model / "CL.npz") as z:
+        arrays = dict(z)
+    key = sorted(arrays)[0]
+    arrays[key] = arrays[key] * 1.001
+    np.savez(model / "CL.npz", **arrays)
+
+
+def _drop_manifest_key(key):
+    def damage(model):
+        manifest = json.loads((model / "CL.json").read_text())
+        manifest.pop(key, None)
+        if key == "k_convention":                   # nor does its data set's source say
+            manifest["trained_on"]["source"].get("kinematics", {}).pop("k_convention", None)
+        (model / "CL.json").write_text(json.dumps(manifest))
+    return damage
+
+
+def _problem_script_error(**values):
+    import openmdao.api as om
+    from marsflap.api import HoverVehicle
+    prob = om.Problem(reports=False)
+    prob.model.add_subsystem("vehicle", HoverVehicle(), promotes=["*"])
+    prob.setup()
+    for name, value in values.items():
+        prob.set_val(name, value)
+    with pytest.raises(om.AnalysisError) as info:
+        prob.run_model()
+    return ["om.AnalysisError", str(info.value)]
+
+
+def _size_design_error(*args, **kwargs):
+    from marsflap.api import size_design
+    with pytest.raises(ValueError) as info:
+        size_design(*args, **kwargs)
+    return [f"ValueError: {info.value}"]
+
+
+def _written_case(tmp_path):
+    case = tmp_path / "case"
+    proc = marsflap("ns", "write", str(case), *NS_DESIGN)
+    assert proc.returncode == 0, proc.stderr
+    return case
+
+
+def _row_foamlib(tmp_path):
+    proc = marsflap("ns", "write", str(tmp_path / "case"), *NS_DESIGN,
+                    python_prefix="import sys; sys.modules['foamlib'] = None")
+    return [_stderr_line(proc)], {}
+
+
+def _row_cl_only(tmp_path):
+    proc = marsflap("size", "--surrogate", "navier-stokes-first-two-periods")
+    assert proc.returncode == 0, proc.stderr
+    row = next(line for line in proc.stdout.splitlines() if line.startswith("power and flight time"))
+    return [" ".join(row.split())], {}
+
+
+def _row_model_file(damage):
+    def run(tmp_path):
+        model = _model_dir(tmp_path, damage)
+        return [_stderr_line(marsflap("size", "--surrogate", str(model)))], {"DIR": model}
+    return run
+
+
+def _row_manifests(tmp_path):
+    lines = []
+    for key in ("weights_hash", "k_convention"):
+        model = _model_dir(tmp_path / key, _drop_manifest_key(key))
+        lines.append((_stderr_line(marsflap("size", "--surrogate", str(model))), model))
+    (first, dir1), (second, dir2) = lines
+    return [first.replace(str(dir1), "DIR"), second.replace(str(dir2), "DIR")], {"DIR": "DIR"}
+
+
+def _row_foreign_directory(tmp_path):
+    foreign = tmp_path / "mine"
+    foreign.mkdir()
+    (foreign / "thesis.tex").write_text("years of work")
+    line = _stderr_line(marsflap("ns", "write", str(foreign), *NS_DESIGN))
+    assert (foreign / "thesis.tex").read_text() == "years of work"        # nothing is deleted
+    return [line], {"DIR": foreign}
+
+
+def _row_busy(tmp_path):
+    case = _written_case(tmp_path)
+    holder = subprocess.Popen(
+        [sys.executable, "-c", "import sys, time\nfrom marsflap.cfd.case import case_lock\n"
+         "with case_lock(sys.argv[1]):\n    print('locked', flush=True)\n    time.sleep(120)\n", str(case)],
+        stdout=subprocess.PIPE, text=True, env=_env())
+    try:
+        assert holder.stdout.readline().strip() == "locked"
+        line = _stderr_line(marsflap("ns", "run", str(case)), status=1)
+    finally:
+        holder.kill()
+        holder.wait()
+    assert f"(PID {holder.pid}," in line
+    return [line], {"CASE": case}
+
+
+def _row_stale_pid(tmp_path):
+    from marsflap.cfd.case import write_json_atomic
+    from marsflap.cfd.runner import STATUS_FILE
+    case = _written_case(tmp_path)
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    write_json_atomic(case / STATUS_FILE, {"state": "solving", "pid": dead.pid})
+    line = _stderr_line(marsflap("ns", "show", str(case)), status=1)
+    assert line.endswith(f"its run (PID {dead.pid}) is gone (stale PID))")
+    return [line[:-1]], {"CASE": case}              # the state inside '(...)' of 'holds no finished results'
+
+
+def _row_wall_time(tmp_path):
+    case = _written_case(tmp_path)
+    return [_stderr_line(marsflap("ns", "run", str(case), "--wall-time-limit", "nan"))], {}
+
+
+#: first cell of a row -> its runner: (tmp_path) -> (the texts its second cell's spans document, paths)
+ROW_RUNNERS = {
+    "`marsflap ns write …` without foamlib": _row_foamlib,
+    'problem script: `prob.set_val("aspect_ratio", 0.0)` on `HoverVehicle`':
+        lambda tmp_path: (_problem_script_error(aspect_ratio=0.0), {}),
+    'problem script: `prob.set_val("mass", 1e-320)`': lambda tmp_path: (_problem_script_error(mass=1e-320), {}),
+    "`size_design(0.01, aspect_ratio=0.0)`": lambda tmp_path: (_size_design_error(0.01, aspect_ratio=0.0), {}),
+    "`size_design(0.01, altitude=1000.0)` (mars-paper)":
+        lambda tmp_path: (_size_design_error(0.01, altitude=1000.0), {}),
+    "a mission with no fixed point (`marsflap mission --payload 5g --flight-time 600min`)":
+        lambda tmp_path: ([_stderr_line(marsflap("mission", "--payload", "5g", "--flight-time", "600min"))], {}),
+    "a model directory whose `CL.npz` was edited (`--surrogate DIR`)": _row_model_file(_edit_weights),
+    "a truncated or non-zip `CL.npz`": _row_model_file(
+        lambda m: (m / "CL.npz").write_bytes((m / "CL.npz").read_bytes()[:100])),
+    "a cut `CL.json`": _row_model_file(lambda m: (m / "CL.json").write_text((m / "CL.json").read_text()[:50])),
+    "a manifest without `weights_hash` / `k_convention`": _row_manifests,
+    "a ⟨CL⟩-only model (`marsflap size --surrogate navier-stokes-first-two-periods`)": _row_cl_only,
+    "`ns write DIR` into a non-empty directory that is not a marsflap case": _row_foreign_directory,
+    "a second `ns run` on a case being run": _row_busy,
+    "a case whose runner died (`ns show`)": _row_stale_pid,
+    "`ns run --wall-time-limit nan`": _row_wall_time,
+}
+
+#: rows that need a running or finished OpenFOAM solve: the test that makes the situation and checks
+#: the documented message (it needs OpenFOAM: skipped on a machine without it, run under CI)
+ROW_TESTS = {
+    "SIGTERM / Ctrl-C to `ns run`": ("cfd/test_robustness.py", "test_signal_stops_pimplefoam_and_marks_interrupted"),
+    "an edited results file or deleted force history": ("cfd/test_robustness.py", "test_edited_results_file_is_stale"),
+}
+
+
+def test_every_row_of_the_readme_bad_input_table_is_run():
+    generic = {command for command, _ in _readme_cli_rows()}
+    for first, spans, _ in _readme_table():
+        command = first[1:].split("`", 1)[0] if first.startswith("`marsflap ") else None
+        covered = (command in generic) + (first in ROW_RUNNERS) + (first in ROW_TESTS)
+        assert covered == 1, (first, covered)
+    assert set(ROW_RUNNERS) | set(ROW_TESTS) <= {first for first, _, _ in _readme_table()}
+
+
+@pytest.mark.parametrize("first", list(ROW_RUNNERS))
+def test_readme_bad_input_row(first, tmp_path, monkeypatch):
+    monkeypatch.setenv("OPENMDAO_REPORTS", "0")
+    monkeypatch.chdir(tmp_path)
+    spans = next(s for f, s, _ in _readme_table() if f == first)
+    produced, paths = ROW_RUNNERS[first](tmp_path)
+    if first.startswith("a ⟨CL⟩-only"):
+        spans = [" ".join(spans[0].split())]
+    if first.startswith("a case whose runner died"):     # `ns run` (reruns it): needs OpenFOAM,
+        spans = spans[:1]                                # test_stale_pid_is_detected_and_its_orphan_stopped
+    if first.startswith("a manifest without"):
+        spans = [spans[0], spans[1].replace("…", "… DIR/CL.json:", 1)]
+    assert len(produced) == len(spans), (spans, produced)
+    for documented, text in zip(spans, produced):
+        _assert_documented(documented, text, **paths)
+
+
+@pytest.mark.parametrize("first", list(ROW_TESTS))
+def test_readme_bad_input_rows_that_need_openfoam_have_their_test(first):
+    import re
+    path, name = ROW_TESTS[first]
+    source = (Path(__file__).parent / path).read_text()
+    assert re.search(rf"^def {name}\(", source, re.M), (path, name)
+
+
+# ------------------------------------------------------------------------------------------------
+# rough edges a new user met (issue 21), each the way a user meets it: the terminal program
+# ------------------------------------------------------------------------------------------------
+def _python_m_marsflap(*args):
+    return subprocess.run([sys.executable, "-m", "marsflap", *args], capture_output=True, text=True,
+                          env=_env(), timeout=300)
+
+
+def test_python_m_marsflap_runs_the_command_line():
+    proc = _python_m_marsflap("size", "--mass", "0.1kg", "--json")
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout)["mass_kg"] == 0.1
+
+
+def test_nan_input_names_nan_and_the_allowed_range():
+    line = assert_one_line_error(marsflap("size", "--aspect-ratio", "nan"))
+    assert line == ("marsflap size: error: aspect_ratio must be finite; got nan at node 0; "
+                    "the allowed range is (0, 20]")
+
+
+def test_ns_show_of_a_directory_that_is_not_a_case_says_so(tmp_path):
+    line = assert_one_line_error(_python_m_marsflap("ns", "show", str(tmp_path)))
+    assert line == (f"marsflap ns: error: {tmp_path} is not a marsflap case (no marsflap_case.json); "
+                    "write it first (marsflap ns write or write_case)")
+
+
+def test_help_names_the_models_and_the_domain_check_and_is_plain_text():
+    from marsflap.surrogate.registry import DEFAULT_MODEL, MODELS
+    size_help = " ".join(_python_m_marsflap("size", "--help").stdout.split())
+    for name in MODELS:
+        assert name in size_help
+    assert f"default {DEFAULT_MODEL}" in size_help
+    assert "--domain-check {raise,warn,ignore} a design whose converged (AR, k, Re) lies outside" in size_help
+    ns_help = _python_m_marsflap("ns", "--help")
+    assert ns_help.returncode == 0 and "Navier-Stokes verification with OpenFOAM" in ns_help.stdout
+    assert "``" not in ns_help.stdout and ":mod:" not in ns_help.stdout
+
+
+def test_domain_hint_names_the_flag():
+    line = assert_one_line_error(marsflap("size", "--mass", "1kg", "--aspect-ratio", "9"))
+    assert line.endswith("Use --domain-check warn to accept extrapolation.")
+    assert "domain_check=" not in line
+
+
+def test_truncated_power_coefficient_file_is_found_when_the_model_is_loaded(tmp_path):
+    """The default power model (eq. 16-18) takes the moments from the phase networks and never reads
+    CP_aero_flap.npz; a damaged one must still be reported, naming the file, not at some later use."""
+    model = tmp_path / "model"
+    shutil.copytree(QS_MODEL, model)
+    (model / "CP_aero_flap.npz").write_bytes((model / "CP_aero_flap.npz").read_bytes()[:100])
+    line = assert_one_line_error(marsflap("size", "--surrogate", str(model)))
+    assert line == (f"marsflap size: error: {model}/CP_aero_flap.npz: model weights are corrupt or truncated "
+                    "(not an npz/zip archive); restore or retrain the model")
+
+
+def test_readme_says_how_to_reach_the_command_after_make_size():
+    text = README.read_text()
+    intro = text.split("## What it does", 1)[0]
+    assert ".venv/bin/marsflap" in intro and "source .venv/bin/activate" in intro
+
+
+def test_sizing_option_names_the_current_default_model():
+    from marsflap.groups.hover_sizing import HoverSizing
+    from marsflap.surrogate.registry import DEFAULT_MODEL
+    desc = HoverSizing().options._dict["surrogate"]["desc"]
+    assert f"{DEFAULT_MODEL!r} by default" in desc and "'navier-stokes', the default" not in desc
