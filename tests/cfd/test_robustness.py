@@ -184,6 +184,38 @@ def test_refusal_names_a_holder_that_has_not_yet_written_its_pid(tmp_path, monke
         assert (case / LOCK_FILE).read_text().strip() == str(os.getpid())
 
 
+# A holder on its way out: it empties the file (as case_lock does before unlocking), pauses, unlocks.
+_LEAVING_HOLDER = """import fcntl, os, sys, time
+fh = open(sys.argv[1], "a+")
+fcntl.flock(fh.fileno(), fcntl.LOCK_EX)
+fh.seek(0); fh.truncate(); fh.write(f"{os.getpid()}\\n"); fh.flush()
+sys.stdin.readline()
+fh.seek(0); fh.truncate(); fh.flush()
+print("emptied", flush=True)
+time.sleep(0.2)
+fcntl.flock(fh.fileno(), fcntl.LOCK_UN)
+time.sleep(60)
+"""
+
+
+def test_a_holder_that_is_letting_go_hands_over_the_lock(tmp_path, monkeypatch):
+    """Between emptying the file and unlocking, the holder is not reported: the lock is taken."""
+    case = tmp_path / "case"
+    case.mkdir()
+    monkeypatch.setattr("marsflap.cfd.case.HOLDER_PID_WAIT", 10.0, raising=False)
+    holder = subprocess.Popen([sys.executable, "-c", _LEAVING_HOLDER, str(case / LOCK_FILE)],
+                              stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=_env())
+    try:
+        holder.stdin.write("go\n")
+        holder.stdin.flush()
+        assert holder.stdout.readline().strip() == "emptied"
+        with case_lock(case):
+            assert (case / LOCK_FILE).read_text().strip() == str(os.getpid())
+    finally:
+        holder.kill()
+        holder.wait()
+
+
 def test_refusal_of_a_holder_that_never_writes_a_pid_is_prompt(tmp_path):
     """A foreign flock holder (no PID ever written) is refused within HOLDER_PID_WAIT, as unknown."""
     from marsflap.cfd.case import HOLDER_PID_WAIT
