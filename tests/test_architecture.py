@@ -7,6 +7,7 @@
 """
 
 import ast
+import re
 from pathlib import Path
 
 import pytest
@@ -23,7 +24,7 @@ LAYERS = {
     "components": 3,
     "groups": 4,
     "campaign": 5, "explore": 5,
-    "api": 6, "cli": 6, "n2": 6,
+    "api": 6, "cli": 6, "n2": 6, "__main__": 6,
 }
 
 #: (importing module, imported module): why it is allowed for now.  Each entry must still occur (a
@@ -131,3 +132,29 @@ def test_the_git_scan_sees_each_way_of_running_git(tmp_path, source, hits):
     path = tmp_path / "m.py"
     path.write_text(source + "\n")
     assert len(list(_git_invocations(path))) == hits
+
+
+# ------------------------------------------------------------------------------------------------
+# comments say what the code is, not its history, and cite files the repository has
+# ------------------------------------------------------------------------------------------------
+def _source_lines():
+    for path in sorted(SRC.rglob("*.py")):
+        for number, line in enumerate(path.read_text().splitlines(), 1):
+            yield path, number, line
+
+
+def test_no_history_notes_in_the_code():
+    """'moved here from X in issue 12', 'renamed in issue 12': history belongs in git."""
+    import re
+    notes = [f"{path.relative_to(SRC)}:{n}: {line.strip()}" for path, n, line in _source_lines()
+             if re.search(r"\b(moved|renamed|moved out)\b[^.]*\bin issue \d+", line, re.I)]
+    assert not notes, notes
+
+
+@pytest.mark.xfail(strict=True, reason="cfd/case.py (../shared/notes/openfoam.md) and cfd/design.py "
+                   "(notes/openfoam.md) are being edited by another engineer: point them to docs/openfoam.md, "
+                   "then remove this mark")
+def test_no_citations_of_notes_outside_the_repository():
+    cited = [f"{path.relative_to(SRC)}:{n}: {line.strip()}" for path, n, line in _source_lines()
+             if "../shared/" in line or re.search(r"(?<![\w/])notes/\w+\.md", line)]
+    assert not cited, cited

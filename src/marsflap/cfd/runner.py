@@ -18,7 +18,7 @@ per-tool environments, ``--allow-run-as-root``, a log watcher that stops a diver
 wall-time limit over the whole chain and the kill of the tool's process group on exit; foamlib
 is used for what it does well here, the dictionaries (``case.py``) and field files (``plots.py``).
 
-Environment (``../shared/notes/openfoam.md``): Debian's OpenFOAM v1912 needs
+Environment (``docs/openfoam.md``): Debian's OpenFOAM v1912 needs
 ``WM_PROJECT_DIR=/usr/share/openfoam`` and ``FOAM_CONFIG_ETC=/usr/share/openfoam/etc`` set for each
 tool (its bashrc cannot be sourced); ``mpirun`` needs ``--allow-run-as-root`` when run as root.
 Another installation: source its ``etc/bashrc`` before running marsflap (``WM_PROJECT_DIR`` is then

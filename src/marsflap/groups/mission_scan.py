@@ -9,8 +9,6 @@ long enough there is a (lighter, stable) fixed point, else none.  :func:`find_fi
 open loop over log-spaced masses (one vectorised HoverVehicle run), returns the lighter fixed point as
 the outer Newton's start, or raises :class:`~marsflap.groups.mission_sizing.InfeasibleMissionError`
 naming the binding limit.
-
-(Moved here from explore/mission.py in issue 12 so that groups/ imports nothing above it.)
 """
 
 import numpy as np

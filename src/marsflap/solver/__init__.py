@@ -1,4 +1,4 @@
-"""Deprecated alias of :mod:`marsflap.cfd` (renamed in issue 12: in OpenMDAO a "solver" is a
+"""Deprecated alias of :mod:`marsflap.cfd` (renamed: in OpenMDAO a "solver" is a
 Newton or linear solver; this package held OpenFOAM case writing, running and reading back).
 
 ``import marsflap.solver`` and ``from marsflap.solver.<module> import ...`` keep working and give the
