@@ -16,7 +16,7 @@ def test_values_are_shown_unrounded_without_numpy_wrappers(value, text):
 
 
 def test_a_value_just_outside_is_not_rounded_into_the_range():
-    # %g would print 1e+03 for 1000.5 ... and 9.99989e-321 for 1e-320; repr-precise text reads back exactly
+    # %g showed 1e-320 as 9.99989e-321 and 1.0000004 as 1 (in range on a bound of 1); repr-precise text reads back
     with pytest.raises(ValueError, match=r"^m = 1000\.5 kg \(node 0\) is outside the allowed range \[1e-06, 1000\] kg$"):
         check_range("m", [1000.5], 1e-6, 1e3, units="kg")
     with pytest.raises(ValueError, match=r"^x = 1\.00001 \(node 1\) is outside the allowed range \(0, 1\)$"):
