@@ -113,6 +113,17 @@ REFERENCE = {
 }
 MAIN_POINT = "AR3_Re100"
 TARGET_PCT = 5.0
+#: sensitivity variants of the set-up (``--variant``): RunSettings changes run at the same levels,
+#: recorded as the point "<point>+<variant>"; each names the difference from theirs it tests
+VARIANTS = {
+    "domain2": ({"domain_scale": 2.0}, "far field twice as far (16 c beyond the wing; theirs 40 c)"),
+    "dt1000": ({"steps_per_period": 1000}, "fixed time step T/1000 as theirs (ours: maxCo 1)"),
+}
+
+
+def base_point(key):
+    """The sweep point of a summary key: 'AR3_Re100+domain2' -> 'AR3_Re100'."""
+    return key.split("+")[0]
 
 
 def design(point=MAIN_POINT, reference=REFERENCE):
@@ -254,7 +265,7 @@ def write_outputs(rows_by_point, results, reference=REFERENCE, hist=None):
     results.mkdir(parents=True, exist_ok=True)
     points = {}
     for point, rows in rows_by_point.items():
-        ref = reference["points"][point]
+        ref = reference["points"][base_point(point)]
         g = gci(rows)
         finest = max(rows, key=lambda r: r["cells_per_chord"]) if rows else None
         points[point] = {
@@ -274,7 +285,9 @@ def write_outputs(rows_by_point, results, reference=REFERENCE, hist=None):
           f"{reference['normalisation']}; {reference['averaging']}.", ""]
     for point, s in points.items():
         ref = s["reference"]
-        md += [f"## {point}: AR {ref['aspect_ratio']:g}, Re {ref['Re']:g}", "",
+        variant = point.partition("+")[2]
+        md += [f"## {point}: AR {ref['aspect_ratio']:g}, Re {ref['Re']:g}"
+               + (f", sensitivity: {VARIANTS[variant][1]}" if variant else ""), "",
                f"Theirs: <CL> {ref['CL_mean']:.4f}" + (f" (3 M cells), {ref['CL_mean_fine']:.4f} (6 M)"
                                                        if "CL_mean_fine" in ref else "")
                + f", <CD> {ref['CD_mean']:.4f}; from {ref['where']}.", "",
@@ -310,7 +323,7 @@ def _plot(points, hist, results):
             if lh:
                 ax[0].plot(lh["phase"], lh["CL"], lw=1, label=f"ours {point} {r['level']}")
                 ax[1].plot(lh["phase"], lh["CD"], lw=1, label=f"ours {point} {r['level']}")
-        ref = (hist or {}).get("curves", {}).get(point)
+        ref = (hist or {}).get("curves", {}).get(point)     # variants: their curve is drawn once
         if ref:
             for a, q in zip(ax, ("CL", "CD")):
                 a.plot(np.array(ref["t"][q]) - 4.0, ref[q], "k--", lw=1.2, label=f"Li & Nabawy {point}")
@@ -331,6 +344,8 @@ def main(argv=None):
     ap.add_argument("--levels", default="medium,baseline,fine")
     ap.add_argument("--point", action="append", default=[],
                     help=f"a further point of their sweep (repeatable); one of {', '.join(REFERENCE['points'])}")
+    ap.add_argument("--variant", action="append", default=[],
+                    help=f"also run a sensitivity variant of the set-up (repeatable); one of {', '.join(VARIANTS)}")
     ap.add_argument("--n-procs", type=int, default=2)
     ap.add_argument("--n-periods", type=int, default=5, help="periods per case (their mean: the 5th)")
     ap.add_argument("--wall-time-limit", type=float, default=6 * 3600.0, help="seconds per case")
@@ -347,6 +362,9 @@ def main(argv=None):
         if p not in REFERENCE["points"]:
             ap.error(f"--point: {p!r} is not a point of their sweep with a value in their files; allowed: "
                      f"{', '.join(REFERENCE['points'])}")
+    for v in args.variant:
+        if v not in VARIANTS:
+            ap.error(f"--variant: {v!r} is unknown; allowed: {', '.join(VARIANTS)}")
     if not 2 <= args.n_periods <= 50:
         ap.error(f"--n-periods = {args.n_periods} must be in [2, 50] (the mean is over the last period)")
     if args.n_procs < 1:
@@ -374,19 +392,22 @@ def main(argv=None):
     rows_by_point = {}
     if old.exists():      # points recorded by earlier calls stay in the summary
         rows_by_point = {p: s["rows"] for p, s in json.loads(old.read_text())["points"].items()
-                         if p not in points and p in REFERENCE["points"]}
+                         if base_point(p) in REFERENCE["points"]}
     done = 0
-    for p in points:
+    runs = [(p, v) for p in points for v in [None, *args.variant]]
+    for p, variant in runs:
         d = design(p)
-        study = f"li_nabawy_{p}"
-        rows_by_point[p] = []
+        key = p if variant is None else f"{p}+{variant}"
+        study = f"li_nabawy_{p}" + ("" if variant is None else f"_{variant}")
+        rows_by_point[key] = []
         for lv in levels:
-            st = RunSettings(level=lv, n_periods=args.n_periods, max_courant=1.0, write_fields=False)
+            st = RunSettings(level=lv, n_periods=args.n_periods, max_courant=1.0, write_fields=False,
+                             **({} if variant is None else VARIANTS[variant][0]))
             case = out / "cases" / d.case_name(st.identity())
             try:
                 if not (case.exists() and finished_results(case)) and read_record(results, study, st, case):
                     res = read_record(results, study, st, case)
-                    print(f"{p} {lv:9s}: read back from its record, <CL> period {args.n_periods} "
+                    print(f"{key} {lv:9s}: read back from its record, <CL> period {args.n_periods} "
                           f"{res['CL_per_period'][-1]:.4f}", flush=True)
                 else:
                     write_case(d, case, st, n_procs=args.n_procs)
@@ -395,18 +416,18 @@ def main(argv=None):
                     res = {**res, **period_extras(case)}
                     write_record(results, study, st, case,
                                  {k: v for k, v in res.items() if not (isinstance(v, float) and not math.isfinite(v))})
-                    print(f"{p} {lv:9s}: cells {res['cells']}, <CL> period {args.n_periods} "
+                    print(f"{key} {lv:9s}: cells {res['cells']}, <CL> period {args.n_periods} "
                           f"{res['CL_per_period'][-1]:.4f}, <CD> {res['CD_per_period'][-1]:.4f}, "
                           f"wall {res['wall_s']:.0f} s (this call {time.time() - t0:.0f} s)", flush=True)
             except CaseFailedError as exc:
-                print(f"{p} {lv}: FAILED: {exc}", flush=True)
+                print(f"{key} {lv}: FAILED: {exc}", flush=True)
                 continue
-            rows_by_point[p].append(row_of(p, lv, res, REFERENCE["points"][p]))
+            rows_by_point[key].append(row_of(key, lv, res, REFERENCE["points"][p]))
             done += 1
             write_outputs(rows_by_point, results, REFERENCE, hist)
             if args.commit:
                 try:
-                    git_commit([results], f"Li & Nabawy 2022 validation {p}: level {lv} done, <CL> period "
+                    git_commit([results], f"Li & Nabawy 2022 validation {key}: level {lv} done, <CL> period "
                                f"{args.n_periods} {res['CL_per_period'][-1]:.4f}", cwd=ROOT)
                 except (RuntimeError, OSError) as exc:
                     print(f"WARNING: {exc}; the record stays in {results}", flush=True)

@@ -151,9 +151,6 @@ def test_no_history_notes_in_the_code():
     assert not notes, notes
 
 
-@pytest.mark.xfail(strict=True, reason="cfd/case.py (../shared/notes/openfoam.md) and cfd/design.py "
-                   "(notes/openfoam.md) are being edited by another engineer: point them to docs/openfoam.md, "
-                   "then remove this mark")
 def test_no_citations_of_notes_outside_the_repository():
     cited = [f"{path.relative_to(SRC)}:{n}: {line.strip()}" for path, n, line in _source_lines()
              if "../shared/" in line or re.search(r"(?<![\w/])notes/\w+\.md", line)]

@@ -81,6 +81,20 @@ def test_extension_changes_identity_only_when_used():
     assert ext["extend_to"] == 6 and ext != plain
 
 
+def test_domain_scale_moves_the_far_field_and_is_in_the_identity_only_when_used():
+    d = paper_like()
+    assert "domain_scale" not in RunSettings(level="tiny").identity()
+    wide = RunSettings(level="tiny", domain_scale=2.0)
+    assert wide.identity()["domain_scale"] == 2.0
+    assert d.case_name(wide.identity()) != d.case_name(RunSettings(level="tiny").identity())
+    near, far = mesh_layout(d, LEVELS["medium"]), mesh_layout(d, LEVELS["medium"], domain_scale=2.0)
+    assert far.boxes == near.boxes and far.strips == near.strips and far.h0 == near.h0
+    # the far field is twice as far beyond the wing's bounding box [-c_root, 0] x [0, R] x [0, 0]
+    gap = lambda lay: -lay.domain[0][2]
+    assert gap(far) == pytest.approx(2.0 * gap(near), abs=near.h0)
+    assert far.cells > near.cells
+
+
 def test_case_identity_and_refusal(tmp_path):
     d = paper_like()
     st = RunSettings(level="tiny", n_periods=2)
@@ -95,10 +109,10 @@ def test_case_identity_and_refusal(tmp_path):
 
 
 @pytest.mark.parametrize("kw, match", [
-    ({"AR": 12.0}, r"aspect_ratio .* = 12 .*outside the allowed range \[1.5, 8\]"),
+    ({"AR": 12.0}, r"aspect_ratio .* = 12(\.0*\d*)? .*outside the allowed range \[1.5, 8\]"),
     ({"AR": 1.0}, r"aspect_ratio"),
     ({"Re": 20000.0}, r"Re .*= 20000 .*outside the allowed range \[10, 15000\]"),
-    ({"Phi_deg": 120.0}, r"Phi = 2.0944 rad .*outside"),
+    ({"Phi_deg": 120.0}, r"Phi = 2.0943951\d* rad .*outside"),
 ])
 def test_unsupported_design_names_variable_and_case(tmp_path, kw, match):
     with pytest.raises(ValueError, match=match) as info:
@@ -114,6 +128,7 @@ def test_unsupported_design_names_variable_and_case(tmp_path, kw, match):
     ({"steps_per_period": 5}, r"steps_per_period = 5 is outside"),
     ({"n_periods": 3, "extend_to": 2}, r"extend_to = 2 must be an integer in \[n_periods, 50\]"),
     ({"extend_to": 6, "cycle_tolerance": 0.0}, r"cycle_tolerance = 0 is outside"),
+    ({"domain_scale": 0.5}, r"domain_scale = 0.5 is outside the allowed range \[1, 8\]"),
 ])
 def test_bad_settings(tmp_path, kw, match):
     with pytest.raises(ValueError, match=match):
@@ -126,7 +141,7 @@ def test_design_round_trip_and_derived():
     assert e == d
     assert d.S == pytest.approx(d.c * d.R)
     assert d.Re == pytest.approx(857.0)
-    # paper convention: the actual reduced frequency is k/r2 = 2k (notes/openfoam.md)
+    # paper convention: the actual reduced frequency is k/r2 = 2k (Pohly et al. 2021, eq. 13 with r2 = R/2)
     k = 1.0 / (2 * math.radians(35.8) * 4.0)
     assert d.reduced_frequency_actual == pytest.approx(2 * k, rel=1e-9)
 

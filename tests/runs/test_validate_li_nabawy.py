@@ -89,6 +89,9 @@ def test_bad_arguments(mod, capsys):
         mod.main(["--point", "AR9_Re5"])
     assert "'AR9_Re5' is not a point of their sweep" in capsys.readouterr().err
     with pytest.raises(SystemExit):
+        mod.main(["--variant", "bigger"])
+    assert "--variant: 'bigger' is unknown; allowed: domain2, dt1000" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
         mod.main(["--n-periods", "1"])
     assert "--n-periods = 1 must be in [2, 50]" in capsys.readouterr().err
 

@@ -1,6 +1,6 @@
 """Write a complete OpenFOAM (v1912, OpenFOAM.com) case for a rigid flapping quarter-elliptic wing.
 
-Set-up (after ``../shared/notes/openfoam.md``, measured on Debian's v1912):
+Set-up (after ``docs/openfoam.md``, measured on Debian's v1912):
 
 * Frame: global x is the vertical (flap) axis, y the span (pitch) axis through the straight leading
   edge, z the stroke direction at t = 0.  The wing lies in the plane z = 0, root at the origin:
@@ -251,6 +251,11 @@ class RunSettings:
     p_rel_tol: float = 0.05
     n_correctors: int = 2
     decomposition: str = "simple"
+    #: far-field distance as a multiple of the default (8 c or 2 R beyond the wing's bounding box,
+    #: whichever is larger; the background cell size is kept, so the cell count grows with it):
+    #: the domain-size sensitivity of issue 19; part of the identity only when not 1, so every
+    #: earlier case keeps its name
+    domain_scale: float = 1.0
 
     def check(self):
         if self.level not in LEVELS:
@@ -265,6 +270,8 @@ class RunSettings:
             raise ValueError(f"p_rel_tol = {self.p_rel_tol!r} is outside the allowed range [0, 1)")
         if not (isinstance(self.n_correctors, (int, np.integer)) and 1 <= self.n_correctors <= 5):
             raise ValueError(f"n_correctors = {self.n_correctors!r} is outside the allowed range [1, 5]")
+        if not 1.0 <= self.domain_scale <= 8.0:
+            raise ValueError(f"domain_scale = {self.domain_scale!r} is outside the allowed range [1, 8]")
         if self.decomposition not in DECOMPOSITIONS:
             raise ValueError(f"decomposition = {self.decomposition!r} is unknown; allowed: "
                              f"{', '.join(DECOMPOSITIONS)}")
@@ -301,6 +308,8 @@ class RunSettings:
             d.pop("max_courant")
         if d["refinement"] == "uniform":  # keeps the identity of every earlier case unchanged
             d.pop("refinement")
+        if d["domain_scale"] == 1.0:
+            d.pop("domain_scale")
         for name, default in SOLVER_DEFAULTS.items():
             if d[name] == default:
                 d.pop(name)
@@ -356,11 +365,11 @@ def _snap_out(value, step, direction):
 
 
 def mesh_layout(design: FlappingDesign, level: ResolutionLevel,
-                refinement: str = "uniform") -> MeshLayout:
+                refinement: str = "uniform", domain_scale: float = 1.0) -> MeshLayout:
     """Background block and refinement boxes, laid out in mean chords c around the planform.
 
     Margins around the wing's bounding box [-c_root, 0] x [0, R] x [0, 0]: finest box 0.5 c, then
-    1.5 c, 3.5 c; the domain 8 c or 2 R, whichever is larger.  Every bound is a multiple of the
+    1.5 c, 3.5 c; the domain 8 c or 2 R, whichever is larger, times ``domain_scale``.  Every bound is a multiple of the
     background cell size, so that x = 0, y = 0, z = 0 are grid planes at every level.
     ``refinement`` (REFINEMENTS) adds the edge levels of :func:`edge_boxes` inside the finest box.
     """
@@ -386,7 +395,7 @@ def mesh_layout(design: FlappingDesign, level: ResolutionLevel,
         hi = [_snap_out(v + margin, step, +1) for v in wing_hi]
         return tuple(lo), tuple(hi)
 
-    dom = box(max(8.0 * c, 2.0 * R), h0)
+    dom = box(domain_scale * max(8.0 * c, 2.0 * R), h0)
     n_cells = tuple(int(round((dom[1][i] - dom[0][i]) / h0)) for i in range(3))
     # refinement boxes, snapped to the cell size of the level they sit in
     boxes = [box(3.5 * c, h0), box(1.5 * c, h0 / 2), box(0.5 * c, h0 / 4)]
@@ -655,7 +664,7 @@ def write_case(design: FlappingDesign, case_dir, settings: RunSettings | None = 
         raise ValueError(f"n_procs = {n_procs!r} is outside the allowed range [1, 64]")
 
     level = LEVELS[settings.level]
-    layout = mesh_layout(design, level, settings.refinement)
+    layout = mesh_layout(design, level, settings.refinement, settings.domain_scale)
     meta = {
         "marsflap_case_version": 1,
         "design": design.to_dict(),

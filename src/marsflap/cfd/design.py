@@ -139,7 +139,7 @@ class InsectKinematics:
       dt_r = ``rotation_fraction`` T, with omega0 = 2 (pi - 2 alpha_m)/dt_r so that the pitch goes
       from -(pi/2 - alpha_m) to +(pi/2 - alpha_m) (pitch from the vertical, this project's alpha);
       symmetrical rotation: each flip is centred on a stroke reversal (t = 0, T/2, ...), so that
-      alpha(0) = 0 and the motion table is the identity at t = 0 (notes/openfoam.md).
+      alpha(0) = 0 and the motion table is the identity at t = 0 (docs/openfoam.md).
 
     Signs follow :class:`PaperKinematics`: alpha > 0 while phi decreases (0 < t < T/2), so that the
     leading edge leads and the lift is +x in both half-strokes.
