@@ -399,7 +399,8 @@ def main(argv=None):
         d = design(p)
         key = p if variant is None else f"{p}+{variant}"
         study = f"li_nabawy_{p}" + ("" if variant is None else f"_{variant}")
-        rows_by_point[key] = []
+        # levels not run in this call keep their recorded rows
+        rows_by_point[key] = [r for r in rows_by_point.get(key, []) if r["level"] not in levels]
         for lv in levels:
             st = RunSettings(level=lv, n_periods=args.n_periods, max_courant=1.0, write_fields=False,
                              **({} if variant is None else VARIANTS[variant][0]))
@@ -423,6 +424,7 @@ def main(argv=None):
                 print(f"{key} {lv}: FAILED: {exc}", flush=True)
                 continue
             rows_by_point[key].append(row_of(key, lv, res, REFERENCE["points"][p]))
+            rows_by_point[key].sort(key=lambda r: r["cells_per_chord"])
             done += 1
             write_outputs(rows_by_point, results, REFERENCE, hist)
             if args.commit:
