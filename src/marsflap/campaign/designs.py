@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from marsflap.physics import atmosphere, wing
-from marsflap.cfd.design import design_from_sizing
+from marsflap.cfd.design import design_from_sized_dict, design_from_sizing
 from marsflap.surrogate import grid
 
 from .batch import Case
@@ -46,9 +46,7 @@ def grid_design_values(aspect_ratio, k, Re, k_convention="paper", mach_max=MACH_
 
 def grid_design(aspect_ratio, k, Re, k_convention="paper", label=""):
     """The :class:`~marsflap.cfd.design.FlappingDesign` of a grid point (paper kinematics)."""
-    v = grid_design_values(aspect_ratio, k, Re, k_convention)
-    return design_from_sizing(v["c"], v["R"], v["f"], v["Phi"], v["rho"], v["mu"], v["U_ref"],
-                              mass=v["mass"], g=v["g"], label=label)
+    return design_from_sized_dict(grid_design_values(aspect_ratio, k, Re, k_convention), label=label)
 
 
 def interleaved_order(levels=grid.LEVELS):

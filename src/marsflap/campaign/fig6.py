@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from marsflap.cfd.case import RunSettings
-from marsflap.cfd.design import design_from_sizing
+from marsflap.cfd.design import design_from_sized_dict as sized_design
 from marsflap.surrogate import grid
 from marsflap.surrogate.dataset import Dataset
 
@@ -30,12 +30,6 @@ NOT_RUN = "not run (stopped before it started)"
 def was_not_run(row):
     """True for a :func:`verify_designs` row of a design that was never started."""
     return row.get("error") == NOT_RUN
-
-
-def sized_design(design):
-    """The FlappingDesign (paper kinematics) of a sized design dict (:data:`DESIGN_INPUTS`)."""
-    return design_from_sizing(*(float(design[k]) for k in ("c", "R", "f", "Phi", "rho", "mu", "U_ref")),
-                              mass=float(design["mass"]), g=float(design["g"]))
 
 
 def verified_case_name(design, settings):

@@ -42,6 +42,8 @@ import re
 import time
 from pathlib import Path
 
+from marsflap.cfd.design import design_from_sized_dict
+
 SCHEMA_VERSION = 2
 STATUSES = ("done", "failed", "not_run")
 SOLVER_NAME = "OpenFOAM pimpleFoam (laminar, moving mesh), marsflap.solver"
@@ -249,12 +251,6 @@ def legacy_kind(data):
     return None
 
 
-def _sized_design(d):
-    from marsflap.cfd.design import design_from_sizing
-    return design_from_sizing(*(float(d[k]) for k in ("c", "R", "f", "Phi", "rho", "mu", "U_ref")),
-                              mass=float(d["mass"]), g=float(d["g"]))
-
-
 #: fig6-v0 field -> flat solver results key
 _FIG6_KEYS = {"CL_NS": "CL_mean", "lift_to_weight_NS": "lift_to_weight",
               "CP_aero_flap_NS": "CP_aero_flap", "CP_aero_pitch_NS": "CP_aero_pitch",
@@ -281,7 +277,7 @@ def from_legacy(data, name):
         design = data.get("design")
         results = ({r: data[f] for f, r in _FIG6_KEYS.items() if f in data} if data["ok"] else None)
         status = "done" if data["ok"] else ("not_run" if data.get("error") == NOT_RUN_V0 else "failed")
-        rec = make_record(name, _sized_design(design) if design else None, data.get("settings", {}),
+        rec = make_record(name, design_from_sized_dict(design) if design else None, data.get("settings", {}),
                           data["case_dir"], results, data.get("error"), status=status,
                           point=dict(design or {}), solver_ver=data.get("solver_version", ""),
                           recorded=data.get("recorded"))

@@ -463,3 +463,14 @@ def design_from_sizing(c, R, f, Phi, rho, mu, U_ref, mass=float("nan"), g=float(
     return FlappingDesign(c=float(c), R=float(R), rho=float(rho), mu=float(mu),
                           U_ref=float(U_ref), kinematics=kin, mass=float(mass), g=float(g),
                           label=label)
+
+
+#: the keys of a sized design dict (an explore/campaign design row) that fix its FlappingDesign
+SIZED_DESIGN_KEYS = ("c", "R", "f", "Phi", "rho", "mu", "U_ref")
+
+
+def design_from_sized_dict(d, label=""):
+    """The FlappingDesign (paper eq. 3-4 kinematics) of a sized design dict: ``SIZED_DESIGN_KEYS``
+    plus ``mass`` and ``g`` (SI units), as the campaign's design rows and Fig. 6 records hold them."""
+    return design_from_sizing(*(float(d[k]) for k in SIZED_DESIGN_KEYS),
+                              mass=float(d["mass"]), g=float(d["g"]), label=label)
