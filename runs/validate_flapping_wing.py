@@ -75,7 +75,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 from resolution_study import read_record, write_record  # noqa: E402
-from validate_revolving_wing import dickinson_1999  # noqa: E402
+from marsflap.physics.quasi_steady import cl_translational_dls  # noqa: E402
 
 from _common import git_commit  # noqa: E402
 from marsflap.cfd.case import LEVELS, RunSettings, mesh_layout, write_case  # noqa: E402
@@ -160,7 +160,7 @@ def quasi_steady_cl(d, n=4000):
     t = np.linspace(0.0, kin.period, n + 1)
     _, dphi, alpha, _ = kin.angles(t)
     a = 90.0 - np.degrees(np.abs(alpha))
-    cl = np.array([dickinson_1999(x)[0] for x in a]) * (dphi * d.R2 / d.U_ref) ** 2
+    cl = cl_translational_dls(np.radians(a)) * (dphi * d.R2 / d.U_ref) ** 2
     return float(np.trapezoid(cl, t) / kin.period)
 
 

@@ -39,6 +39,7 @@ from marsflap.cfd.case import LEVELS, RunSettings, write_case
 from marsflap.cfd.design import FlappingDesign, RevolvingKinematics
 from marsflap.cfd.reader import load_histories
 from marsflap.cfd.runner import run_case
+from marsflap.physics.quasi_steady import cd_translational_dls, cl_translational_dls
 
 RESULTS = Path(__file__).resolve().parent / "results" / "validation"
 
@@ -49,10 +50,10 @@ ACC_CHORDS, WINDOW_CHORDS, SWEEP_DEG = 2.0, (3.0, 7.0), 270.0
 
 
 def dickinson_1999(a_deg):
-    """Fits of Dickinson, Lehmann & Sane (1999) to the measured translational coefficients."""
-    cl = 0.225 + 1.58 * math.sin(math.radians(2.13 * a_deg - 7.20))
-    cd = 1.92 - 1.55 * math.cos(math.radians(2.04 * a_deg - 9.82))
-    return cl, cd
+    """Fits of Dickinson, Lehmann & Sane (1999) to the measured translational coefficients
+    (``marsflap.physics.quasi_steady``, the same fits the quasi-steady model uses) at a_deg (deg)."""
+    a = np.radians(a_deg)
+    return float(cl_translational_dls(a)), float(cd_translational_dls(a))
 
 
 def design():

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from marsflap.cfd.testing import require_openfoam
+from marsflap.physics.quasi_steady import cl_translational_dls
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from script_loader import load_script  # noqa: E402
@@ -42,7 +43,7 @@ def test_quasi_steady_context_value(mod):
     """With instant flips the quasi-steady <CL> tends to C_L,fit(40 deg) <(u/U)^2> = C_L,fit pi^2/8
     (SHF); finite flips lower it."""
     d = mod.design()
-    cl40 = mod.dickinson_1999(40.0)[0]
+    cl40 = float(cl_translational_dls(math.radians(40.0)))
     fast = dataclasses.replace(d, kinematics=dataclasses.replace(d.kinematics, rotation_fraction=1e-4))
     assert mod.quasi_steady_cl(fast, n=200000) == pytest.approx(cl40 * math.pi ** 2 / 8, rel=1e-3)
     assert mod.quasi_steady_cl(d) < mod.quasi_steady_cl(fast, n=200000)
