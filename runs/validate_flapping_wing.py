@@ -190,14 +190,9 @@ def estimate_comparison(d, reference=REFERENCE):
 # cost model
 # ------------------------------------------------------------------------------------------
 def estimated_cells(d, level):
-    """Cells of the case: background block plus 7 new cells per refined cell of each nested box
-    (``marsflap.cfd.case.mesh_layout``; matches checkMesh exactly on the recorded study)."""
-    lay = mesh_layout(d, LEVELS[level])
-    n, h = float(np.prod(lay.n_cells)), lay.h0
-    for lo, hi in lay.boxes:
-        n += 7.0 * np.prod(np.array(hi) - np.array(lo)) / h ** 3
-        h /= 2.0
-    return int(round(n))
+    """Cells of the case at ``level`` (``marsflap.cfd.case.cell_count`` of its mesh layout, which
+    matches checkMesh exactly on the recorded study)."""
+    return mesh_layout(d, LEVELS[level]).cells
 
 
 def courant_speed(d, n=4000):
