@@ -131,3 +131,77 @@ def test_inertial_means_equal_casadi_kinematics(inertia):
     np.testing.assert_allclose(v["P_inertial_flap"], P_flap, rtol=1e-10)
     np.testing.assert_allclose(v["P_inertial_pitch"], P_pitch, rtol=1e-10)
     assert v["P_inertial_flap"][0] > 0 and v["P_inertial_pitch"][0] > 0
+
+
+def _design_inputs():
+    """36 designs (mass 1 g-1 kg x AR 2-6 x k 0.2-0.6) as HoverVehicle's FlappingPower sees them with the
+    default NS phase networks: the moment series a user's vehicle is evaluated with (provenance in the file)."""
+    from pathlib import Path
+    with np.load(Path(__file__).parent / "data" / "axis_power_designs.npz") as z:
+        return {k: z[k] for k in z.files if k != "provenance"}
+
+
+def _max_sample_error(inp, n, inertia, reference=20000):
+    from marsflap.physics.power import flapping_power_eq18
+    outs = [f"{o}_wing" for o in ap.OUTPUTS] + ["P_total"]
+
+    def means(N):
+        v, _ = flapping_power_eq18(**inp, samples_per_period=N, inertia=inertia, partials=False)
+        return np.array([v[o] for o in outs])
+    return float(np.max(np.abs(means(n) / means(reference) - 1.0)))
+
+
+@pytest.mark.parametrize("inertia", ck.INERTIA_MODELS)
+def test_samples_per_period_keeps_every_mean_within_its_tolerance(inertia):
+    """The sample count of the means (ck.SAMPLES_PER_PERIOD = 1000, module docstring of axis_power):
+    against 20000 samples per period, every one of the six means and P_total is within
+    ck.SAMPLE_TOLERANCE = 1e-4 relative on the 36 designs (recorded: 5.9e-5 paper, 8.9e-5 rigid-body);
+    500 samples are not (2.4e-4, 3.9e-4)."""
+    inp = _design_inputs()
+    assert _max_sample_error(inp, ck.SAMPLES_PER_PERIOD, inertia) <= ck.SAMPLE_TOLERANCE
+    assert _max_sample_error(inp, 500, inertia) > ck.SAMPLE_TOLERANCE
+
+
+@pytest.mark.parametrize("inertia", ck.INERTIA_MODELS)
+def test_numpy_means_and_jacobian_equal_the_casadi_graph(inertia):
+    """The vectorised numpy means (mean_axis_power) and their analytic partials equal the casadi graph
+    of the same discrete means (mean_axis_power_function, exact AD) to round-off, designs grouped by
+    several waveform shapes (kappa, delta, A) and split into chunks."""
+    rng = np.random.default_rng(7)
+    n, h = 9, 4
+    nc = ap.n_coefficients(h)
+    kin = dict(f=rng.uniform(10, 50, n), Phi=rng.uniform(0.3, 1.2, n), R=rng.uniform(0.05, 0.3, n),
+               c_root=rng.uniform(0.02, 0.1, n), m_w=rng.uniform(1e-4, 1e-3, n),
+               kappa=np.repeat([0.01, 0.3, 0.01], 3), delta=np.repeat([2.0, 1.5, 1.5], 3), A=np.full(n, 0.7))
+    flow = dict(rho=np.full(n, 0.017), U_ref=rng.uniform(8, 14, n), S=np.full(n, 0.014), c=np.full(n, 0.07))
+    cf, cp = 0.4 * rng.normal(size=(n, nc)), 0.4 * rng.normal(size=(n, nc))
+    old = ap.CHUNK_ELEMENTS
+    try:
+        ap.CHUNK_ELEMENTS = 2 * ck.SAMPLES_PER_PERIOD           # chunks of two designs
+        v, d = ap.mean_axis_power(**kin, **flow, cm_flap=cf, cm_pitch=cp, inertia=inertia)
+    finally:
+        ap.CHUNK_ELEMENTS = old
+    fun = ap.mean_axis_power_function(h, ck.SAMPLES_PER_PERIOD, inertia)
+    Mr = ap.moment_reference(flow["rho"], flow["U_ref"], flow["S"], flow["c"])
+    P = ck._stack(*(kin[k] for k in ck.PARAMS))
+    for i in range(n):
+        res = [np.asarray(r) for r in fun(P[:, i], Mr[i], cf[i], cp[i])]
+        for j, o in enumerate(ap.OUTPUTS):
+            np.testing.assert_allclose(v[o][i], res[j].item(), rtol=1e-13, err_msg=o)
+            J = res[len(ap.OUTPUTS) + j].ravel()
+            mine = np.concatenate([[d[o][k][i] for k in ck.PARAMS], d[o]["cm_flap"][i], d[o]["cm_pitch"][i]])
+            ref = np.concatenate([J[:len(ck.PARAMS)], J[len(ck.PARAMS) + 1:]])
+            np.testing.assert_allclose(mine, ref, rtol=0, atol=1e-12 * np.max(np.abs(ref)), err_msg=f"d{o}")
+            # M_ref enters through rho (M_ref = 0.5 rho U_ref^2 S c)
+            np.testing.assert_allclose(d[o]["rho"][i], J[len(ck.PARAMS)] * Mr[i] / flow["rho"][i],
+                                       rtol=1e-12, atol=1e-14 * np.max(np.abs(ref)), err_msg=f"d{o}/drho")
+
+
+def test_shape_partials_can_be_left_out():
+    cf, cp = _coefficients(5, h=4)
+    v, d = ap.mean_axis_power(**KIN, **FLOW, cm_flap=cf, cm_pitch=cp, shape_partials=False)
+    v2, d2 = ap.mean_axis_power(**KIN, **FLOW, cm_flap=cf, cm_pitch=cp)
+    for o in ap.OUTPUTS:
+        assert "kappa" not in d[o] and "kappa" in d2[o]
+        for x, val in d[o].items():
+            np.testing.assert_array_equal(val, d2[o][x])

@@ -204,7 +204,8 @@ class FlappingPower(om.ExplicitComponent):
         if o["power_model"] == "eq16-18":
             return flapping_power_eq18(**{k: inputs[k] for k in _INPUTS_EQ18}, **wave,
                                        samples_per_period=o["samples_per_period"], inertia=o["inertia"],
-                                       partials=partials, error=om.AnalysisError)
+                                       partials=partials, shape_partials=o["waveform_inputs"],
+                                       error=om.AnalysisError)
         return flapping_power(**{k: inputs[k] for k in _INPUTS}, **wave, samples_per_period=o["samples_per_period"],
                               inertia=o["inertia"], partials=partials, error=om.AnalysisError)
 

@@ -282,7 +282,8 @@ def _chain_vehicle(wing, d_wing, table, mass):
 def flapping_power_eq18(mass, wing_mass_fraction, f, Phi, R, c_root, rho, U_ref, S, c, CM_flap_harmonics,
                         CM_pitch_harmonics, kappa=waveforms.KAPPA_DEFAULT, delta=waveforms.DELTA_DEFAULT,
                         pitch_amplitude=waveforms.PITCH_AMPLITUDE_DEFAULT,
-                        samples_per_period=ck.SAMPLES_PER_PERIOD, inertia="paper", partials=True, error=ValueError):
+                        samples_per_period=ck.SAMPLES_PER_PERIOD, inertia="paper", partials=True, shape_partials=True,
+                        error=ValueError):
     """Eq. 15-19 with the positive part taken of the summed axis power (``power_model='eq16-18'``).
 
     Per wing: ``P_flap_wing``, ``P_pitch_wing`` = <Xi(i_dot (M_in,i - M_aero,i))> from the Fourier
@@ -302,7 +303,7 @@ def flapping_power_eq18(mass, wing_mass_fraction, f, Phi, R, c_root, rho, U_ref,
     if any(np.iscomplexobj(v) and np.any(np.imag(v) != 0) for v in args.values()):
         real = {k: np.real(v) for k, v in args.items()}
         values, d = flapping_power_eq18(**real, samples_per_period=samples_per_period, inertia=inertia,
-                                        partials=True, error=error)
+                                        partials=True, shape_partials=shape_partials, error=error)
         for out, dd in d.items():
             step = 0.0
             for x, val in dd.items():
@@ -317,7 +318,8 @@ def flapping_power_eq18(mass, wing_mass_fraction, f, Phi, R, c_root, rho, U_ref,
     cas = {_CASADI_NAME[k]: v for k, v in kin.items()}
     ax, ax_d = axis_power.mean_axis_power(
         m_w=m_w, **cas, rho=rho, U_ref=U_ref, S=S, c=c, cm_flap=CM_flap_harmonics, cm_pitch=CM_pitch_harmonics,
-        samples_per_period=samples_per_period, inertia=inertia, partials=partials, error=error)
+        samples_per_period=samples_per_period, inertia=inertia, partials=partials, shape_partials=shape_partials,
+        error=error)
     wing = {"P_inertial_flap_wing": ax["P_inertial_flap"], "P_inertial_pitch_wing": ax["P_inertial_pitch"],
             "P_aero_flap_wing": ax["P_aero_flap"], "P_aero_pitch_wing": ax["P_aero_pitch"],
             "P_flap_wing": ax["P_flap"], "P_pitch_wing": ax["P_pitch"]}
