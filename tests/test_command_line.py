@@ -8,13 +8,14 @@ import pytest
 from marsflap.cli import main, parse_mass
 
 
-@pytest.mark.parametrize("text, kg", [("10g", 0.01), ("0.5 kg", 0.5), ("250mg", 2.5e-4), ("2", 2.0), ("1E1G", 0.01)])
+@pytest.mark.parametrize("text, kg", [("10g", 0.01), ("0.5 kg", 0.5), ("250mg", 2.5e-4), ("1E1G", 0.01)])
 def test_parse_mass_units(text, kg):
     assert parse_mass(text) == pytest.approx(kg)
 
 
 @pytest.mark.parametrize("text, match", [("10lb", "unit 'lb'"), ("-1g", "positive"), ("abc", "not a number"),
-                                         ("nang", "not a number|positive")])
+                                         ("nang", "not a number|positive"),
+                                         ("2", "mass 2: give a unit, e.g. 2g or 2kg")])
 def test_parse_mass_errors(text, match):
     with pytest.raises(argparse.ArgumentTypeError, match=match):
         parse_mass(text)

@@ -11,12 +11,13 @@ import pytest
 from marsflap.cli import main, parse_time
 
 
-@pytest.mark.parametrize("text, s", [("30min", 1800.0), ("90 s", 90.0), ("1.5h", 5400.0), ("120", 120.0)])
+@pytest.mark.parametrize("text, s", [("30min", 1800.0), ("90 s", 90.0), ("1.5h", 5400.0)])
 def test_parse_time_units(text, s):
     assert parse_time(text) == pytest.approx(s)
 
 
-@pytest.mark.parametrize("text, match", [("3 days", "unit 'days'"), ("-5min", "positive"), ("abc", "not a number")])
+@pytest.mark.parametrize("text, match", [("3 days", "unit 'days'"), ("-5min", "positive"), ("abc", "not a number"),
+                                         ("120", "flight time 120: give a unit, e.g. 120s or 120min")])
 def test_parse_time_errors(text, match):
     with pytest.raises(argparse.ArgumentTypeError, match=match):
         parse_time(text)
