@@ -77,3 +77,23 @@ def test_mission_sizing_registered_as_openmdao_group():
             assert getattr(import_module(mod), name).__name__ == name
     from marsflap import api
     assert api.MissionSizing.__name__ == "MissionSizing" and "MissionSizing" in api.__all__
+
+
+def test_mission_defaults_of_the_api_and_the_cli_agree():
+    """solve_mission, minimise_gross_mass and `marsflap mission` read one table (issue 20: the API
+    defaulted to k 0.4 and eta 0 while the CLI used k 0.2 and eta 1)."""
+    import inspect
+
+    from marsflap.cli import build_parser
+    from marsflap.explore.mission import minimise_gross_mass, solve_mission
+    from marsflap.physics.mass_budget import MISSION_DEFAULTS
+
+    args = build_parser().parse_args(["mission", "--payload", "5g", "--flight-time", "10min"])
+    api = inspect.signature(solve_mission).parameters
+    opt = inspect.signature(minimise_gross_mass).parameters
+    for name, value in MISSION_DEFAULTS.items():
+        assert getattr(args, name) == value, name
+        assert api[name].default == value, name
+        if name in opt:
+            assert opt[name].default == value, name
+    assert MISSION_DEFAULTS["reduced_frequency"] == 0.2 and MISSION_DEFAULTS["eta"] == 1.0

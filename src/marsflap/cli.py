@@ -318,6 +318,7 @@ def user_errors():
 
 
 def build_parser():
+    from .physics.mass_budget import MISSION_DEFAULTS
     from .physics.power import POWER_MODEL_DEFAULT, POWER_MODELS
     from .surrogate.registry import DEFAULT_MODEL, MODELS
     parser = _Parser(prog="marsflap", description="Size bioinspired flapping-wing vehicles "
@@ -382,14 +383,16 @@ def build_parser():
                              "(mass budget closed by a Newton loop around the hover sizing)")
     mission.add_argument("--payload", type=parse_mass, required=True, help="payload mass, e.g. 5g")
     mission.add_argument("--flight-time", type=parse_time, required=True, help="hover time, e.g. 10min, 90s")
-    mission.add_argument("--aspect-ratio", type=float, default=4.0, help="single-wing aspect ratio (default 4)")
-    mission.add_argument("--reduced-frequency", type=float, default=0.2, help="reduced frequency k (default 0.2)")
-    mission.add_argument("--eta", type=_fraction("eta"), default=1.0,
+    mission.add_argument("--aspect-ratio", type=float, default=MISSION_DEFAULTS["aspect_ratio"],
+                         help=f"single-wing aspect ratio (default {MISSION_DEFAULTS['aspect_ratio']:g})")
+    mission.add_argument("--reduced-frequency", type=float, default=MISSION_DEFAULTS["reduced_frequency"],
+                         help=f"reduced frequency k (default {MISSION_DEFAULTS['reduced_frequency']:g})")
+    mission.add_argument("--eta", type=_fraction("eta"), default=MISSION_DEFAULTS["eta"],
                          help="elastic fraction of the inertial torque, both axes: 0 rigid, 1 the paper's "
                               "idealised flexible wing (default 1)")
     mission.add_argument("--eta-flap", type=_fraction("eta-flap"), default=None, help="eta of the flap axis")
     mission.add_argument("--eta-pitch", type=_fraction("eta-pitch"), default=None, help="eta of the pitch axis")
-    mission.add_argument("--actuator", default="bldc-gearbox",
+    mission.add_argument("--actuator", default=MISSION_DEFAULTS["actuator"],
                          help="actuator class: bldc-gearbox (default), brushed-dc-gearmotor, piezo-bimorph, em-resonant")
     mission.add_argument("--avionics-mass", type=parse_mass, default=None, help="avionics mass (default 1.9g)")
     mission.add_argument("--structure-fraction", type=_fraction("structure-fraction"), default=None,

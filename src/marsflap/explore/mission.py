@@ -9,10 +9,12 @@ import numpy as np
 import openmdao.api as om
 
 from ..groups.mission_scan import SPIRAL_OUTPUTS, find_fixed_point, light_root, mass_spiral  # noqa: F401
-from ..physics.mass_budget import ACTUATOR_CLASSES, actuator_class
+from ..physics.mass_budget import ACTUATOR_CLASSES, MISSION_DEFAULTS, actuator_class
 
 
 # ---- solving and reporting ----------------------------------------------------------------------------
+_D = MISSION_DEFAULTS     # one table with ``marsflap mission`` (physics.mass_budget)
+
 #: rows of the mass-budget table: key -> (output, label)
 BUDGET_ROWS = {"payload": ("m_payload", "payload"), "avionics": ("m_avionics", "avionics"),
                "battery": ("m_battery", "battery"), "actuators": ("m_actuators", "actuators"),
@@ -25,7 +27,8 @@ def mission_problem(num_nodes=1, **options):
     return build_problem("mission", num_nodes, **options)
 
 
-def set_mission(prob, payload, flight_time, aspect_ratio=4.0, reduced_frequency=0.4, eta=0.0, **inputs):
+def set_mission(prob, payload, flight_time, aspect_ratio=_D["aspect_ratio"],
+                reduced_frequency=_D["reduced_frequency"], eta=_D["eta"], **inputs):
     """Set the mission inputs (payload kg, flight time s; ``eta`` sets eta_flap and eta_pitch; other
     ``inputs`` by promoted name in the units of MISSION_INPUTS)."""
     from ..groups.problem import set_inputs
@@ -33,8 +36,9 @@ def set_mission(prob, payload, flight_time, aspect_ratio=4.0, reduced_frequency=
                       "reduced_frequency": reduced_frequency, "eta_flap": eta, "eta_pitch": eta, **inputs})
 
 
-def solve_mission(payload, flight_time, aspect_ratio=4.0, reduced_frequency=0.4, eta=0.0,
-                  actuator="bldc-gearbox", options=None, **inputs):
+def solve_mission(payload, flight_time, aspect_ratio=_D["aspect_ratio"],
+                  reduced_frequency=_D["reduced_frequency"], eta=_D["eta"], actuator=_D["actuator"],
+                  options=None, **inputs):
     """Size one mission (payload kg, flight time s); returns the run Problem."""
     prob = mission_problem(1, actuator=actuator, **(options or {}))
     prob.setup()
@@ -92,7 +96,7 @@ AR_BOUNDS = (2.0, 6.0)
 K_BOUNDS = (0.2, 0.6)
 
 
-def minimise_gross_mass(payload, flight_time, eta=0.0, actuator="bldc-gearbox", start=None,
+def minimise_gross_mass(payload, flight_time, eta=_D["eta"], actuator=_D["actuator"], start=None,
                         options=None, tol=1e-8, maxiter=50, **inputs):
     """Minimum gross mass over AR in [2, 6] and k in [0.2, 0.6] (the paper's design space) for one
     mission: ScipyOptimizeDriver SLSQP with analytic total derivatives through both Newton loops.

@@ -54,6 +54,11 @@ import numpy as np
 from . import casadi_kinematics as ck
 from . import waveforms
 
+#: the mission design defaults, shared by ``explore.mission`` (solve_mission, minimise_gross_mass) and
+#: ``marsflap mission`` (one table, so the two cannot disagree): the paper's showcase wing (AR 4, k 0.2,
+#: section 3) and full elastic recovery of the negative inertial power (eta = 1, eq. 18)
+MISSION_DEFAULTS = {"aspect_ratio": 4.0, "reduced_frequency": 0.2, "eta": 1.0, "actuator": "bldc-gearbox"}
+
 #: number of wings (section 2)
 N_WINGS = 2
 #: axes with an actuator per wing
