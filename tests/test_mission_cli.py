@@ -31,6 +31,13 @@ def test_mission_table(capsys):
                   "gross mass", "peak flap torque"):
         assert label in out
     assert "5 g" in out and "100.0%" in out
+    # the overridden actuator values are named as such, the class's own as the class's (issue 20)
+    assert "bldc-gearbox, overridden: specific power, efficiency" in out
+    assert "1000 W/kg (set by --specific-power)" in out and "(bldc-gearbox class)" in out
+    assert "efficiency 0.63, set by --efficiency" in out
+    # the <CL> surrogate and its measured accuracy
+    from marsflap.surrogate.registry import describe
+    assert "<CL> surrogate" in out and describe() in out and "accuracy" in describe()
 
 
 def test_mission_json_closes(capsys):
@@ -42,6 +49,9 @@ def test_mission_json_closes(capsys):
     assert parts == pytest.approx(rec["gross_mass_kg"], rel=1e-10)
     assert rec["flight_time_min"] == pytest.approx(5.0)
     assert rec["actuator"] == "bldc-gearbox"
+    assert rec["actuator_overrides"] == {"specific_power": 1000.0, "efficiency": 0.63}
+    assert rec["specific_power_W_kg"] == pytest.approx(1000.0) and rec["efficiency"] == pytest.approx(0.63)
+    assert "accuracy" in rec["surrogate"]
 
 
 def test_infeasible_mission_one_line_error(capsys):

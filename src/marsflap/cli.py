@@ -84,6 +84,7 @@ def _positive(name):
 def _mission(args):
     from .explore.mission import format_budget, minimise_gross_mass, mission_report, solve_mission
     from .physics.mass_budget import actuator_class
+    from .surrogate.registry import describe
     actuator_class(args.actuator)
     eta_flap = args.eta if args.eta_flap is None else args.eta_flap
     eta_pitch = args.eta if args.eta_pitch is None else args.eta_pitch
@@ -104,6 +105,9 @@ def _mission(args):
                              actuator=args.actuator, **inputs)
         rec = mission_report(prob)
     rec["actuator"] = args.actuator
+    rec["actuator_overrides"] = {n: getattr(args, n) for n in ("specific_power", "torque_density", "efficiency")
+                                 if getattr(args, n) is not None}
+    rec["surrogate"] = describe()
     if args.json:
         print(json.dumps(rec, indent=2))
     else:

@@ -63,12 +63,15 @@ def mission_report(prob, i=0):
                P_recovered_W=g("P_recovered", "W"), efficiency=g("efficiency"),
                M_peak_flap_Nm=g("M_peak_flap", "N*m"), P_peak_flap_W=g("P_peak_flap", "W"),
                M_peak_pitch_Nm=g("M_peak_pitch", "N*m"), P_peak_pitch_W=g("P_peak_pitch", "W"),
-               battery_energy_J=g("battery_energy", "J"))
+               battery_energy_J=g("battery_energy", "J"), specific_power_W_kg=g("specific_power", "W/kg"),
+               torque_density_Nm_kg=g("torque_density", "N*m/kg"))
     return rec
 
 
 def format_budget(rec, actuator=""):
-    """The mass budget as a text table (CLI)."""
+    """The mass budget as a text table (CLI).  ``rec`` may carry ``actuator_overrides`` (the actuator
+    values the user set instead of the class's: name -> value) and ``surrogate`` (the <CL> model's
+    provenance and accuracy, ``surrogate.registry.describe``)."""
     m = rec["gross_mass_kg"]
     lines = [f"{'item':<22}{'mass':>12}{'fraction':>10}"]
     for key, (_, label) in BUDGET_ROWS.items():
@@ -76,16 +79,26 @@ def format_budget(rec, actuator=""):
         lines.append(f"{label:<22}{v * 1e3:>10.4g} g{v / m:>10.1%}")
     lines.append(f"{'gross mass':<22}{m * 1e3:>10.4g} g{1:>10.1%}")
     lines.append("")
-    info = [("actuator class", actuator), ("flight time", f"{rec['flight_time_min']:.4g} min"),
+    overrides = rec.get("actuator_overrides") or {}
+    set_by = (lambda name: " (set by --" + name.replace("_", "-") + ")" if name in overrides
+              else f" ({actuator} class)")
+    info = [("actuator class", actuator + (f", overridden: {', '.join(n.replace('_', ' ') for n in overrides)}"
+                                           if overrides else "")),
+            ("actuator specific power", f"{rec['specific_power_W_kg']:.4g} W/kg" + set_by("specific_power")),
+            ("actuator torque density", f"{rec['torque_density_Nm_kg']:.4g} N m/kg" + set_by("torque_density")),
+            ("flight time", f"{rec['flight_time_min']:.4g} min"),
             ("AR, k", f"{rec['aspect_ratio']:g}, {rec['reduced_frequency']:g}"),
             ("elastic fraction eta (flap, pitch)", f"{rec['eta_flap']:g}, {rec['eta_pitch']:g}"),
             ("wing span R", f"{rec['R_m'] * 100:.4g} cm"), ("flapping frequency f", f"{rec['f_Hz']:.4g} Hz"),
             ("shaft power (mean)", f"{rec['P_shaft_W']:.4g} W"),
-            ("electrical power", f"{rec['P_electric_W']:.4g} W (efficiency {rec['efficiency']:g})"),
+            ("electrical power", f"{rec['P_electric_W']:.4g} W (efficiency {rec['efficiency']:g}"
+                                 + (", set by --efficiency)" if "efficiency" in overrides else ")")),
             ("peak flap torque / power (one wing)", f"{rec['M_peak_flap_Nm'] * 1e3:.4g} mN m / {rec['P_peak_flap_W']:.4g} W"),
             ("peak pitch torque / power (one wing)",
              f"{rec['M_peak_pitch_Nm'] * 1e3:.4g} mN m / {rec['P_peak_pitch_W']:.4g} W"),
             ("budget closure |m_req/m - 1|", f"{abs(rec['closure']):.1e}")]
+    if rec.get("surrogate"):
+        info.append(("<CL> surrogate", rec["surrogate"]))
     w = max(len(a) for a, _ in info)
     lines += [f"{a:<{w}}  {b}" for a, b in info]
     return "\n".join(lines)
