@@ -155,3 +155,25 @@ def test_no_citations_of_notes_outside_the_repository():
     cited = [f"{path.relative_to(SRC)}:{n}: {line.strip()}" for path, n, line in _source_lines()
              if "../shared/" in line or re.search(r"(?<![\w/])notes/\w+\.md", line)]
     assert not cited, cited
+
+
+def test_api_is_re_exports_only_with_a_complete_all():
+    """api.py is the contract: it defines nothing (no function, class or constant of its own), every
+    public name it holds is in __all__, every name of __all__ exists, and the classes a design card
+    names (the NS component, the IPOPT driver, the mission groups) are there (issue 21)."""
+    import ast
+
+    import marsflap.api as api
+    tree = ast.parse((SRC / "api.py").read_text())
+    own = [type(n).__name__ for n in tree.body
+           if not isinstance(n, (ast.Import, ast.ImportFrom, ast.Expr)) and not (
+               isinstance(n, ast.Assign) and [t.id for t in n.targets if isinstance(t, ast.Name)] == ["__all__"])]
+    assert not own, f"api.py defines {own}: move the logic to the module that does the job"
+    public = {n for n in vars(api) if not n.startswith("_")}
+    assert public - set(api.__all__) == set(), public - set(api.__all__)
+    assert set(api.__all__) - public == set()
+    assert len(api.__all__) == len(set(api.__all__))
+    for name in ("NavierStokesVerification", "CasadiIpoptDriver", "MissionSizing", "MissionBudget",
+                 "size_design", "HoverVehicle"):
+        assert name in api.__all__, name
+    assert "np" not in public and "math" not in public

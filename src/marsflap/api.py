@@ -1,4 +1,5 @@
-"""The names a marsflap problem script imports.
+"""The names a marsflap problem script imports (re-exports only: each name lives in the module that
+does its job).
 
     import openmdao.api as om
     from marsflap.api import HoverSizing
@@ -9,135 +10,85 @@
     prob.set_val("mass", 10.0, units="g")
     prob.run_model()
     print(prob.get_val("R", units="cm"), prob.get_val("f", units="Hz"))
+
+Where each equation of Pohly et al. (2021) lives:
+
+======  =====================================================  =========================================
+eq.     what                                                   names
+======  =====================================================  =========================================
+1       lift-weight balance 2<L> = W (the Newton loop's        :class:`LiftWeightBalance` (state Re),
+        residual; the paper iterates Re instead)               :class:`HoverSizing`, :class:`SizingNewtonSolver`
+2       cycle mean over the first two periods                  ``surrogate='navier-stokes-first-two-periods'``;
+                                                               the default model averages periods 2..n
+3-4     flap and pitch waveforms phi(t), alpha(t)              ``physics.waveforms``; :class:`Kinematics`
+                                                               options (kappa, delta, A)
+5       incompressible Navier-Stokes equations                 :class:`NavierStokesVerification` (OpenFOAM)
+6       <CL> = CL(AR, k, Re, A, M)                             :class:`MeanLiftCoefficient`,
+                                                               :class:`NeuralNetSurrogate`
+7       <CL> difference NS against network (%)                 :class:`NavierStokesVerification` (CL_diff_pct)
+8       tip speed U_tip = 2 pi f Phi R = M_max a               :class:`TipSpeed` (with :class:`Atmosphere`)
+9       reference speed U_ref = r2 U_tip                       :class:`TipSpeed`
+10-11   chord c = mu Re/(rho U_ref), span R = c AR, S = c R    :class:`WingGeometry`
+12      mean lift of one wing <L> = rho U_ref^2 S <CL>/2       :class:`WingLift`
+13      flapping amplitude Phi = 1/(2 k AR)                    :class:`Kinematics`
+14      frequency f = U_ref/(2 pi Phi R2)                      :class:`Kinematics`
+15      inertial and aerodynamic power of each axis            :class:`FlappingPower`,
+                                                               :class:`AeroPowerCoefficients`
+16-17   positive part Xi of each power component               :class:`FlappingPower` (``power_model``)
+18      total power P = P_phi + P_alpha                        :class:`FlappingPower`, :class:`HoverVehicle`
+19      specific power P/m                                     :class:`FlappingPower`
+20      harmonic inertial flap power (the scaling argument)    ``physics.casadi_kinematics.harmonic_flap_power``
+21      flight time t_f = S_b m_b eps/<P>, payload             :class:`BatteryEndurance`; solved for the
+                                                               battery mass in :class:`MissionSizing`
+======  =====================================================  =========================================
+
+Beyond the paper: :class:`LocalMach` (the cycle-maximum Mach number over the wing),
+:class:`SurrogateDomainCheck` (the networks' training domain), :class:`MissionSizing` and
+:class:`MissionBudget` (payload and flight time in, gross mass out), :func:`size_design` (size
+without writing a Problem), :class:`RecordingDOEDriver` (a DOE that records failed cases as failed)
+and :class:`CasadiIpoptDriver` (IPOPT through casadi).
 """
-
-import math
-
-import numpy as np
 
 from .components.aero_power_coefficients import AeroPowerCoefficients
 from .components.atmosphere import Atmosphere
+from .components.battery_endurance import BatteryEndurance
+from .components.flapping_power import FlappingPower
 from .components.kinematics import Kinematics
 from .components.lift_weight_balance import LiftWeightBalance
+from .components.local_mach import LocalMach
 from .components.mean_lift_coefficient import MeanLiftCoefficient
+from .components.navier_stokes_verification import NavierStokesVerification
 from .components.surrogate_coefficients import SurrogateDomainWarning
 from .components.surrogate_domain_check import SurrogateDomainCheck
 from .components.tip_speed import TipSpeed
 from .components.wing_geometry import WingGeometry
 from .components.wing_lift import WingLift
-from .groups.hover_sizing import HoverSizing, SizingNewtonSolver
-from .components.battery_endurance import BatteryEndurance
-from .components.flapping_power import FlappingPower
-from .groups.hover_vehicle import HoverVehicle, inertia_report, power_report
-from .components.local_mach import LocalMach
 from .explore.doe import RecordingDOEDriver
-from .physics.local_mach import LOCAL_MACH_LIMIT_DEFAULT, check_local_mach_limit
-from .physics.power import POWER_MODEL_DEFAULT, POWER_MODELS
-from .physics.atmosphere import USES_ALTITUDE, check_preset
-from .surrogate.network import ModelFileError
+from .explore.ipopt_driver import CasadiIpoptDriver
+from .explore.sizing import SIZING_OUTPUTS, size_design, validate_design_inputs
+from .groups.hover_sizing import HoverSizing, SizingNewtonSolver
+from .groups.hover_vehicle import HoverVehicle, inertia_report, power_report
 from .groups.mission_sizing import InfeasibleMissionError, MissionBudget, MissionSizing
 from .groups.problem import newton_iterations, solve_problem
+from .physics.atmosphere import USES_ALTITUDE, check_preset
+from .physics.local_mach import LOCAL_MACH_LIMIT_DEFAULT, check_local_mach_limit
+from .physics.power import POWER_MODEL_DEFAULT, POWER_MODELS
+from .surrogate.network import ModelFileError
 from .surrogate.openmdao_model import NeuralNetSurrogate
 
 __all__ = [
-    "AeroPowerCoefficients", "Atmosphere", "BatteryEndurance", "FlappingPower", "HoverSizing",
-    "HoverVehicle", "power_report", "Kinematics", "LiftWeightBalance",
-    "MeanLiftCoefficient", "NeuralNetSurrogate", "SizingNewtonSolver", "SurrogateDomainCheck",
-    "SurrogateDomainWarning", "TipSpeed", "WingGeometry", "WingLift", "size_design",
-    "validate_design_inputs", "SIZING_OUTPUTS", "RecordingDOEDriver", "ModelFileError",
-    "LocalMach", "inertia_report", "LOCAL_MACH_LIMIT_DEFAULT",
-    "MissionSizing", "MissionBudget", "InfeasibleMissionError",
+    # components and groups
+    "AeroPowerCoefficients", "Atmosphere", "BatteryEndurance", "FlappingPower", "Kinematics",
+    "LiftWeightBalance", "LocalMach", "MeanLiftCoefficient", "NavierStokesVerification",
+    "SurrogateDomainCheck", "TipSpeed", "WingGeometry", "WingLift", "HoverSizing", "HoverVehicle",
+    "MissionSizing", "MissionBudget", "NeuralNetSurrogate",
+    # solvers and drivers
+    "SizingNewtonSolver", "RecordingDOEDriver", "CasadiIpoptDriver",
+    # functions
+    "size_design", "validate_design_inputs", "solve_problem", "newton_iterations", "power_report",
+    "inertia_report", "check_preset", "check_local_mach_limit",
+    # tables and defaults
+    "SIZING_OUTPUTS", "USES_ALTITUDE", "LOCAL_MACH_LIMIT_DEFAULT", "POWER_MODEL_DEFAULT", "POWER_MODELS",
+    # errors and warnings
+    "InfeasibleMissionError", "ModelFileError", "SurrogateDomainWarning",
 ]
-
-#: outputs of the sizing loop reported by :func:`size_design` (name -> units)
-SIZING_OUTPUTS = {
-    "Re": None, "CL": None, "CL_std": None, "c": "m", "R": "m", "S": "m**2", "c_root": "m",
-    "R2": "m", "f": "Hz", "Phi": "deg", "U_ref": "m/s", "U_tip": "m/s", "k_actual": None,
-    "lift": "N", "rho": "kg/m**3", "mu": "Pa*s", "a": "m/s", "g": "m/s**2", "out_of_domain": None,
-}
-
-
-def validate_design_inputs(mass, aspect_ratio, reduced_frequency, mach_max=0.1, atmosphere="mars-paper",
-                           k_convention="paper"):
-    """Check a design before building a Problem; raises ValueError naming variable, value and range.
-
-    Physically meaningful ranges (:data:`marsflap.physics.validation.DESIGN_RANGES`): mass in
-    [1 mg, 1 t]; aspect ratio in (0, 20]; k in (0, 5]; 0 < M_max < 1; and the flapping amplitude of
-    eq. 13 at most 90 deg.
-    """
-    from .physics.validation import check_design_input, check_range
-    from .physics.wing import flap_amplitude
-    check_preset(atmosphere)
-    for name, value in (("mass", mass), ("aspect_ratio", aspect_ratio), ("reduced_frequency", reduced_frequency)):
-        check_design_input(name, value)
-    check_range("mach_max", mach_max, 0.0, 1.0, low_inclusive=False, high_inclusive=False)
-    Phi = np.atleast_1d(flap_amplitude(np.asarray(reduced_frequency, float), np.asarray(aspect_ratio, float),
-                                       k_convention))
-    if np.any(Phi > 0.5 * math.pi):
-        i = int(np.argmax(Phi))
-        raise ValueError(f"reduced_frequency = {np.ravel(reduced_frequency)[min(i, np.size(reduced_frequency) - 1)]:g}"
-                         f" with aspect_ratio = {np.ravel(aspect_ratio)[min(i, np.size(aspect_ratio) - 1)]:g} gives a "
-                         f"flapping amplitude of {math.degrees(Phi[i]):.1f} deg; eq. 13 allows at most 90 deg")
-
-
-def size_design(mass, aspect_ratio=4.0, reduced_frequency=0.2, mach_max=0.1, atmosphere="mars-paper",
-                altitude=None, k_convention="paper", surrogate="default", domain_check="raise",
-                power=False, battery_fraction=0.5, power_surrogate=None, inertia="paper",
-                local_mach_limit=LOCAL_MACH_LIMIT_DEFAULT, power_model=POWER_MODEL_DEFAULT, phase_surrogate=None):
-    """Size one or many designs (arrays broadcast together); returns a dict of numpy arrays in the
-    units of :data:`SIZING_OUTPUTS` plus ``newton_iterations``.  ``mass`` in kg.
-
-    ``altitude`` (m, default 0) only for the atmosphere presets that depend on it (mars-glenn,
-    earth-isa); giving one with ``mars-paper`` is an error rather than silently ignored.
-
-    With ``power=True`` the model is the full :class:`~marsflap.groups.hover_vehicle.HoverVehicle`
-    and the dict also holds the keys of its ``power_report`` (powers, flight time at
-    ``battery_fraction``, payload) as arrays, ``local_mach_max`` (the cycle-maximum Mach number over
-    the wing), ``local_mach_exceeded`` (above ``local_mach_limit``, default 0.3, see
-    :data:`~marsflap.physics.local_mach.LOCAL_MACH_LIMIT_DEFAULT`) and the inertial power under both
-    inertia models (``P_inertial_paper_W``, ``P_inertial_rigid_body_W``); ``inertia`` ('paper' or
-    'rigid-body') selects the one the powers and flight time use;
-    ``power_surrogate`` names the model of the C_P networks (default: ``surrogate``);
-    ``power_model`` is 'upper-bound' (the four positive parts summed) or 'eq16-18' (the positive part of
-    each axis' summed power from phase-resolved moments of ``phase_surrogate``, which must hold a phase
-    model; the dict then also has ``P_total_upper_bound_W``).
-    """
-    check_preset(atmosphere)
-    if altitude is not None and not USES_ALTITUDE[atmosphere]:
-        users = ", ".join(p for p, uses in USES_ALTITUDE.items() if uses)
-        raise ValueError(f"altitude = {np.ravel(altitude)[0]:g} m is given but atmosphere {atmosphere!r} does not "
-                         f"depend on altitude; altitude is allowed only with {users}")
-    altitude = 0.0 if altitude is None else altitude
-    mass, aspect_ratio, reduced_frequency, mach_max, altitude = np.broadcast_arrays(
-        *(np.atleast_1d(np.asarray(v, dtype=float)) for v in (mass, aspect_ratio, reduced_frequency, mach_max, altitude)))
-    validate_design_inputs(mass, aspect_ratio, reduced_frequency, mach_max, atmosphere, k_convention)
-    from .physics.casadi_kinematics import check_inertia
-    check_inertia(inertia)
-    local_mach_limit = check_local_mach_limit(local_mach_limit)
-    if power_model not in POWER_MODELS:
-        raise ValueError(f"power_model = {power_model!r} is unknown; allowed: {', '.join(POWER_MODELS)}")
-    n = mass.size
-    options = dict(atmosphere=atmosphere, k_convention=k_convention, surrogate=surrogate, domain_check=domain_check)
-    inputs = dict(mass=mass, aspect_ratio=aspect_ratio, reduced_frequency=reduced_frequency, mach_max=mach_max)
-    if power:
-        options.update(power_surrogate=power_surrogate, inertia=inertia, power_model=power_model,
-                       phase_surrogate=phase_surrogate)
-        inputs["battery_fraction"] = np.broadcast_to(battery_fraction, (n,))
-    if atmosphere != "mars-paper":
-        inputs["altitude"] = altitude
-    prob = solve_problem("vehicle" if power else "sizing", inputs, n, subsystem="sizing", **options)
-    out = {k: prob.get_val(k, units=u).copy() for k, u in SIZING_OUTPUTS.items()}
-    out.update(mass=mass, aspect_ratio=aspect_ratio, reduced_frequency=reduced_frequency, mach_max=mach_max)
-    out["newton_iterations"] = newton_iterations(prob)
-    if power:
-        rows = power_report(prob)
-        for key in rows[0]:
-            out[key] = np.array([r[key] for r in rows])
-        rows = inertia_report(prob)
-        for key in ("P_inertial_paper_W", "P_inertial_rigid_body_W"):
-            out[key] = np.array([r[key] for r in rows])
-        if power_model == "eq16-18":
-            out["P_total_upper_bound_W"] = prob.get_val("P_total_upper_bound", units="W").copy()
-        out["local_mach_limit"] = local_mach_limit
-        out["local_mach_exceeded"] = out["local_mach_max"] > local_mach_limit
-    return out

@@ -1,7 +1,7 @@
 """The one builder of marsflap Problems: a sizing, vehicle or mission group promoted to the top.
 
 Every caller that builds and runs a marsflap model goes through here:
-:func:`marsflap.api.size_design`, :func:`marsflap.groups.hover_vehicle.solve_hover_vehicle`,
+:func:`marsflap.explore.sizing.size_design`, :func:`marsflap.groups.hover_vehicle.solve_hover_vehicle`,
 :func:`marsflap.explore.doe.vehicle_problem` (and through it the DOE, the vectorised solve, the
 optimiser and the N2 page), :mod:`marsflap.explore.mission` (the mission problem and the open-loop
 mass-spiral scan) and the run scripts' ``sized_design``.

@@ -1,0 +1,109 @@
+"""Size one or many designs without writing a Problem: :func:`size_design` builds the sizing loop
+(or the whole vehicle) with ``groups.problem.solve_problem``, runs it and returns numpy arrays;
+:func:`validate_design_inputs` checks a design before any Problem is built.  ``marsflap size`` and
+the run scripts call them; problem scripts import them from :mod:`marsflap.api`.
+"""
+
+import math
+
+import numpy as np
+
+from ..groups.hover_vehicle import inertia_report, power_report
+from ..groups.problem import newton_iterations, solve_problem
+from ..physics.atmosphere import USES_ALTITUDE, check_preset
+from ..physics.local_mach import LOCAL_MACH_LIMIT_DEFAULT, check_local_mach_limit
+from ..physics.power import POWER_MODEL_DEFAULT, POWER_MODELS
+
+
+#: outputs of the sizing loop reported by :func:`size_design` (name -> units)
+SIZING_OUTPUTS = {
+    "Re": None, "CL": None, "CL_std": None, "c": "m", "R": "m", "S": "m**2", "c_root": "m",
+    "R2": "m", "f": "Hz", "Phi": "deg", "U_ref": "m/s", "U_tip": "m/s", "k_actual": None,
+    "lift": "N", "rho": "kg/m**3", "mu": "Pa*s", "a": "m/s", "g": "m/s**2", "out_of_domain": None,
+}
+
+
+def validate_design_inputs(mass, aspect_ratio, reduced_frequency, mach_max=0.1, atmosphere="mars-paper",
+                           k_convention="paper"):
+    """Check a design before building a Problem; raises ValueError naming variable, value and range.
+
+    Physically meaningful ranges (:data:`marsflap.physics.validation.DESIGN_RANGES`): mass in
+    [1 mg, 1 t]; aspect ratio in (0, 20]; k in (0, 5]; 0 < M_max < 1; and the flapping amplitude of
+    eq. 13 at most 90 deg.
+    """
+    from ..physics.validation import check_design_input, check_range
+    from ..physics.wing import flap_amplitude
+    check_preset(atmosphere)
+    for name, value in (("mass", mass), ("aspect_ratio", aspect_ratio), ("reduced_frequency", reduced_frequency)):
+        check_design_input(name, value)
+    check_range("mach_max", mach_max, 0.0, 1.0, low_inclusive=False, high_inclusive=False)
+    Phi = np.atleast_1d(flap_amplitude(np.asarray(reduced_frequency, float), np.asarray(aspect_ratio, float),
+                                       k_convention))
+    if np.any(Phi > 0.5 * math.pi):
+        i = int(np.argmax(Phi))
+        raise ValueError(f"reduced_frequency = {np.ravel(reduced_frequency)[min(i, np.size(reduced_frequency) - 1)]:g}"
+                         f" with aspect_ratio = {np.ravel(aspect_ratio)[min(i, np.size(aspect_ratio) - 1)]:g} gives a "
+                         f"flapping amplitude of {math.degrees(Phi[i]):.1f} deg; eq. 13 allows at most 90 deg")
+
+
+def size_design(mass, aspect_ratio=4.0, reduced_frequency=0.2, mach_max=0.1, atmosphere="mars-paper",
+                altitude=None, k_convention="paper", surrogate="default", domain_check="raise",
+                power=False, battery_fraction=0.5, power_surrogate=None, inertia="paper",
+                local_mach_limit=LOCAL_MACH_LIMIT_DEFAULT, power_model=POWER_MODEL_DEFAULT, phase_surrogate=None):
+    """Size one or many designs (arrays broadcast together); returns a dict of numpy arrays in the
+    units of :data:`SIZING_OUTPUTS` plus ``newton_iterations``.  ``mass`` in kg.
+
+    ``altitude`` (m, default 0) only for the atmosphere presets that depend on it (mars-glenn,
+    earth-isa); giving one with ``mars-paper`` is an error rather than silently ignored.
+
+    With ``power=True`` the model is the full :class:`~marsflap.groups.hover_vehicle.HoverVehicle`
+    and the dict also holds the keys of its ``power_report`` (powers, flight time at
+    ``battery_fraction``, payload) as arrays, ``local_mach_max`` (the cycle-maximum Mach number over
+    the wing), ``local_mach_exceeded`` (above ``local_mach_limit``, default 0.3, see
+    :data:`~marsflap.physics.local_mach.LOCAL_MACH_LIMIT_DEFAULT`) and the inertial power under both
+    inertia models (``P_inertial_paper_W``, ``P_inertial_rigid_body_W``); ``inertia`` ('paper' or
+    'rigid-body') selects the one the powers and flight time use;
+    ``power_surrogate`` names the model of the C_P networks (default: ``surrogate``);
+    ``power_model`` is 'upper-bound' (the four positive parts summed) or 'eq16-18' (the positive part of
+    each axis' summed power from phase-resolved moments of ``phase_surrogate``, which must hold a phase
+    model; the dict then also has ``P_total_upper_bound_W``).
+    """
+    check_preset(atmosphere)
+    if altitude is not None and not USES_ALTITUDE[atmosphere]:
+        users = ", ".join(p for p, uses in USES_ALTITUDE.items() if uses)
+        raise ValueError(f"altitude = {np.ravel(altitude)[0]:g} m is given but atmosphere {atmosphere!r} does not "
+                         f"depend on altitude; altitude is allowed only with {users}")
+    altitude = 0.0 if altitude is None else altitude
+    mass, aspect_ratio, reduced_frequency, mach_max, altitude = np.broadcast_arrays(
+        *(np.atleast_1d(np.asarray(v, dtype=float)) for v in (mass, aspect_ratio, reduced_frequency, mach_max, altitude)))
+    validate_design_inputs(mass, aspect_ratio, reduced_frequency, mach_max, atmosphere, k_convention)
+    from ..physics.casadi_kinematics import check_inertia
+    check_inertia(inertia)
+    local_mach_limit = check_local_mach_limit(local_mach_limit)
+    if power_model not in POWER_MODELS:
+        raise ValueError(f"power_model = {power_model!r} is unknown; allowed: {', '.join(POWER_MODELS)}")
+    n = mass.size
+    options = dict(atmosphere=atmosphere, k_convention=k_convention, surrogate=surrogate, domain_check=domain_check)
+    inputs = dict(mass=mass, aspect_ratio=aspect_ratio, reduced_frequency=reduced_frequency, mach_max=mach_max)
+    if power:
+        options.update(power_surrogate=power_surrogate, inertia=inertia, power_model=power_model,
+                       phase_surrogate=phase_surrogate)
+        inputs["battery_fraction"] = np.broadcast_to(battery_fraction, (n,))
+    if atmosphere != "mars-paper":
+        inputs["altitude"] = altitude
+    prob = solve_problem("vehicle" if power else "sizing", inputs, n, subsystem="sizing", **options)
+    out = {k: prob.get_val(k, units=u).copy() for k, u in SIZING_OUTPUTS.items()}
+    out.update(mass=mass, aspect_ratio=aspect_ratio, reduced_frequency=reduced_frequency, mach_max=mach_max)
+    out["newton_iterations"] = newton_iterations(prob)
+    if power:
+        rows = power_report(prob)
+        for key in rows[0]:
+            out[key] = np.array([r[key] for r in rows])
+        rows = inertia_report(prob)
+        for key in ("P_inertial_paper_W", "P_inertial_rigid_body_W"):
+            out[key] = np.array([r[key] for r in rows])
+        if power_model == "eq16-18":
+            out["P_total_upper_bound_W"] = prob.get_val("P_total_upper_bound", units="W").copy()
+        out["local_mach_limit"] = local_mach_limit
+        out["local_mach_exceeded"] = out["local_mach_max"] > local_mach_limit
+    return out
