@@ -69,3 +69,19 @@ def test_size_with_the_eq18_power_model(capsys):
     assert main(["size", "--mass", "10g", "--power-model", "eq16-18", "--phase-surrogate", "quasi-steady"]) == 0
     out = capsys.readouterr().out
     assert "eq. 16-18 per axis" in out and "upper bound" in out
+
+
+def test_size_json_keys_are_in_the_units_they_name():
+    """SIZE_KEYS' units are applied (they were declared and ignored, issue 21): a key in cm gets the
+    size_design value converted, a unit mismatch in kind is an error."""
+    import numpy as np
+
+    from marsflap.cli import SIZE_KEYS, size_key_value
+    from marsflap.explore.sizing import SIZING_OUTPUTS
+    res = {"R": np.array([0.23]), "Re": np.array([850.0])}
+    assert size_key_value(res, "R", "cm") == pytest.approx(23.0)
+    assert size_key_value(res, "R", "m") == 0.23 and size_key_value(res, "Re", None) == 850.0
+    with pytest.raises(ValueError, match="SIZE_KEYS: Re is None in size_design but 'm'"):
+        size_key_value(res, "Re", "m")
+    for key, (name, unit) in SIZE_KEYS.items():
+        assert (unit is None) == (SIZING_OUTPUTS[name] is None), key

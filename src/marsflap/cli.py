@@ -125,6 +125,19 @@ SIZE_KEYS = {
 }
 
 
+def size_key_value(res, name, unit):
+    """The first design's ``name`` of a :func:`~marsflap.explore.sizing.size_design` result (in the
+    units of SIZING_OUTPUTS) in ``unit``, the unit its SIZE_KEYS key names (None: dimensionless)."""
+    from .explore.sizing import SIZING_OUTPUTS
+    value, have = float(res[name][0]), SIZING_OUTPUTS[name]
+    if (have is None) != (unit is None):
+        raise ValueError(f"SIZE_KEYS: {name} is {have!r} in size_design but {unit!r} in its JSON key")
+    if unit is None or unit == have:
+        return value
+    import openmdao.api as om
+    return float(om.convert_units(value, have, unit))
+
+
 def _has_power_model():
     try:
         from .groups import hover_vehicle  # noqa: F401  (the power model, when installed)
@@ -177,7 +190,7 @@ def _size(args):
               "mach_max": args.mach_max, "atmosphere": args.atmosphere, "k_convention": args.k_convention}
     if args.altitude is not None:
         record["altitude_m"] = args.altitude
-    record.update({key: float(res[name][0]) for key, (name, _) in SIZE_KEYS.items()})
+    record.update({key: size_key_value(res, name, unit) for key, (name, unit) in SIZE_KEYS.items()})
     record["weight_N"] = args.mass * record["g_m_s2"]
     record["lift_to_weight"] = 2.0 * record["lift_per_wing_N"] / record["weight_N"]
     if power:
