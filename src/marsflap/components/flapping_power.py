@@ -89,12 +89,13 @@ class FlappingPower(om.ExplicitComponent):
     summed power, inertial + aerodynamic moment times angular rate, from the Fourier series of the
     aerodynamic moment coefficients (inputs ``CM_flap_harmonics``, ``CM_pitch_harmonics`` (n, 2 H + 1),
     H = ``n_harmonics``, on 0.5 rho U_ref^2 S c with ``c`` the mean chord;
-    :mod:`marsflap.physics.axis_power`): ``P_total`` is then eq. 18, ``P_total_upper_bound`` the
-    four-term sum on the same histories, and the aerodynamic terms (the flexible wing) come from the
-    same histories instead of ``CP_aero_*`` (which are not inputs then).
+    :mod:`marsflap.physics.axis_power`, evaluated in bulk with numpy and exact analytic partials; the
+    partials with respect to kappa, delta, A only with ``waveform_inputs=True``): ``P_total`` is then
+    eq. 18, ``P_total_upper_bound`` the four-term sum on the same histories, and the aerodynamic terms
+    (the flexible wing) come from the same histories instead of ``CP_aero_*`` (which are not inputs then).
 
     The waveform parameters kappa, delta, A are options (the paper's values by default), or inputs
-    with ``waveform_inputs=True`` (partials from casadi as well).
+    with ``waveform_inputs=True`` (with their exact partials as well).
 
     Complex step: casadi is real-valued; under complex step the inertial terms are continued to
     first order with their exact casadi Jacobian (P(x + ih) = P(x) + i h P'(x) + O(h^2)), so the

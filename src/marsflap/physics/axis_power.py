@@ -303,6 +303,15 @@ def _shape_basis(samples_per_period, inertia, kappa, delta, A):
     return out
 
 
+@lru_cache(maxsize=16)
+def _sample_basis(samples_per_period, n_harmonics):
+    """:func:`basis` at tau_j = j/N of one period (read-only, cached)."""
+    N = int(samples_per_period)
+    B = basis(np.arange(N) / float(N), n_harmonics)
+    B.setflags(write=False)
+    return B
+
+
 def _monomials(terms, kin):
     """Coefficients (n, J) of :data:`_INERTIAL_TERMS` ``terms`` and the exponent matrix (5, J)."""
     expo = np.array([e for _, e in terms], dtype=float).T               # (5, J) over _COEF_PARAMS
@@ -422,7 +431,7 @@ def _mean_axis_power_numpy(P, Mr, cmf, cmp_, samples_per_period, inertia, partia
     :data:`CHUNK_ELEMENTS` / N designs."""
     n, nc = cmf.shape
     N = int(samples_per_period)
-    B = basis(np.arange(N) / float(N), (nc - 1) // 2)
+    B = _sample_basis(N, (nc - 1) // 2)
     shape_rows = P[5:8]
     if np.all(shape_rows == shape_rows[:, :1]):
         groups = [(tuple(float(x) for x in shape_rows[:, 0]), None)]

@@ -295,8 +295,12 @@ def flapping_power_eq18(mass, wing_mass_fraction, f, Phi, R, c_root, rho, U_ref,
     the four-term sum of ``power_model='upper-bound'`` on the same histories, ``P_flexible`` the
     aerodynamic terms, specific powers eq. 19.  Returns ``(values, partials[output][input])``.
 
-    Complex step: casadi is real-valued, so complex inputs are continued to first order with the exact
-    Jacobian, X(x + i h) = X(x) + i h X'(x), as in :func:`flapping_power`."""
+    The means are evaluated in bulk (numpy, exact partials, :mod:`marsflap.physics.axis_power`);
+    ``shape_partials=False`` leaves out the partials with respect to kappa, delta and pitch_amplitude
+    (a fixed waveform).
+
+    Complex step: the means are real-valued functions, so complex inputs are continued to first order
+    with the exact Jacobian, X(x + i h) = X(x) + i h X'(x), as in :func:`flapping_power`."""
     args = dict(mass=mass, wing_mass_fraction=wing_mass_fraction, f=f, Phi=Phi, R=R, c_root=c_root, rho=rho,
                 U_ref=U_ref, S=S, c=c, CM_flap_harmonics=CM_flap_harmonics, CM_pitch_harmonics=CM_pitch_harmonics,
                 kappa=kappa, delta=delta, pitch_amplitude=pitch_amplitude)
@@ -332,6 +336,8 @@ def flapping_power_eq18(mass, wing_mass_fraction, f, Phi, R, c_root, rho, U_ref,
     def to_inputs(dd):
         out = {}
         for param, val in dd.items():
+            if np.ndim(val) == 2 and not np.any(np.asarray(val).strides):
+                continue                                        # an identically zero series partial (a view)
             if param == "m_w":                                  # through m_w = fraction m / 2
                 for x, dmw in mw_d["m_w"].items():
                     out[x] = out.get(x, 0.0) + val * dmw
