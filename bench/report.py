@@ -11,9 +11,72 @@ def context_lines(*results):
     """When, at which commit and with which surrogate each benchmark ran (older results lack it)."""
     names = ("sizing", "Newton iterations", "DOE")
     rows = [f"- {name}: {c['date_utc']} UTC, commit {c.get('git_commit', '?')}, surrogate "
-            f"'{c['surrogate']}' ({c['surrogate_label']})"
+            f"'{c['surrogate']}' ({c['surrogate_label']}), default power model "
+            f"{c.get('power_model_default', 'not recorded (before it was)')}"
             for name, c in ((nm, r.get("context")) for nm, r in zip(names, results)) if c]
     return ["Runs:", "", *rows, ""] if rows else []
+
+
+def vehicle_lines(v):
+    """The section of bench_vehicle.py: HoverVehicle against HoverSizing, the eq. 16-18 power's scaling."""
+    r, t, ld, c, m = v["ratios"], v["targets"], v["load"], v["context"], v["machine"]
+    s, h, pw = v["hover_sizing"], v["hover_vehicle"], v["power_eq16_18"]
+
+    def met(ok):
+        return "met" if ok else "missed"
+    lines = [
+        f"## The whole vehicle at sizing speed ({v['n_designs']} designs, power model '{v['power_model']}')",
+        "",
+        f"`python bench/bench_vehicle.py`, one run: {c['date_utc']} UTC, commit {c.get('git_commit', '?')}, "
+        f"surrogate '{c['surrogate']}' ({c['surrogate_label']}); the power model is the current default of "
+        f"HoverVehicle, '{v['power_model_default']}' (eq. 16-18 on the summed axis power).  Machine: "
+        f"{m.get('cpu_model', m.get('processor'))}, {m.get('affinity_cores', m['cpu_count'])} cores, NOT idle: "
+        f"1-min load average {ld['load_average_1min_start']:.2f} at the start, {ld['load_average_1min_end']:.2f} "
+        f"at the end ({ld['note']}).  Absolute times are inflated by that load; the ratios compare runs "
+        f"interleaved in the same process.",
+        "",
+        "| | run_model (best of the solves after the first) | per design | first run_model | set-up |",
+        "|---|---|---|---|---|",
+        f"| HoverSizing | {s['run_model_s']:.3f} s | {s['us_per_design']:.1f} us | {s['first_run_model_s']:.3f} s | "
+        f"{s['setup_s']:.2f} s |",
+        f"| HoverVehicle | {h['run_model_s']:.3f} s | {h['us_per_design']:.1f} us | {h['first_run_model_s']:.3f} s | "
+        f"{h['setup_s']:.2f} s |",
+        "",
+        f"HoverVehicle / HoverSizing = {r['vehicle_over_sizing']:.2f}x (target <= 3x: "
+        f"{met(t['vehicle_within_3x_sizing'])}).  The eq. 16-18 power alone (`flapping_power_eq18`, numpy, "
+        f"1000 samples per period): {pw['values_s']:.3f} s for the values, {pw['values_and_partials_s']:.3f} s "
+        f"with the partials ({pw['us_per_design_partials']:.1f} us per design); the casadi graph it replaced, "
+        f"{pw['casadi_graph_us_per_design']:.0f} us per design ({pw['casadi_graph_designs_timed']} designs timed): "
+        f"{r['casadi_over_numpy_power_with_partials']:.0f}x; the two agree to {pw['max_rel_diff_numpy_vs_casadi']:.1e}.",
+        "",
+        "Cost per design of the eq. 16-18 power, each size in its own process (peak = its maximum resident set):",
+        "",
+        "| designs | values | per design | peak | values + partials | per design | peak |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    by = {(row["n"], row["partials"]): row for row in v["power_scaling"]}
+    for n in sorted({row["n"] for row in v["power_scaling"]}):
+        cells = []
+        for p in (False, True):
+            row = by.get((n, p), {})
+            cells += ([f"{row['wall_s']:.3f} s", f"{row['us_per_design']:.1f} us", f"{row['peak_rss_GB']:.2f} GB"]
+                      if "wall_s" in row else [f"failed: {row.get('error')}", "", ""])
+        lines.append(f"| {n} | " + " | ".join(cells) + " |")
+    big = [k for k in t if k.endswith("under_8GB")]
+    lines += [
+        "",
+        f"Cost per design, largest over smallest: {r['power_cost_per_design_max_over_min_values']:.2f}x (values), "
+        f"{r['power_cost_per_design_max_over_min_partials']:.2f}x (with partials); target flat within 1.3x: "
+        f"{met(t['power_cost_per_design_flat_within_1.3x'])}; "
+        + ", ".join(f"{k.replace('_', ' ')}: {met(t[k])}" for k in big) + ".",
+        "",
+    ]
+    mis = v.get("mission")
+    if mis:
+        lines += [f"Mission solve (MissionSizing) of {mis['designs']} designs at {mis['assumptions']}: "
+                  f"{mis['run_model_s']:.2f} s ({mis['us_per_design'] / 1e3:.2f} ms per design, set-up "
+                  f"{mis['setup_s']:.2f} s), {'solved' if mis['success'] else 'failed: ' + mis['error']}.", ""]
+    return lines
 
 
 def main():
@@ -27,7 +90,8 @@ def main():
         "# Benchmark results",
         "",
         "Written by `python bench/report.py` from the JSON files beside it; rerun the benchmarks with",
-        "`python bench/bench_sizing.py`, `python bench/bench_newton_iterations.py`, `python bench/bench_doe.py`.",
+        "`python bench/bench_sizing.py`, `python bench/bench_newton_iterations.py`, `python bench/bench_doe.py`,",
+        "`python bench/bench_vehicle.py` (the whole vehicle at the default power model).",
         "",
         f"Machine: {m.get('cpu_model', m.get('processor'))}, {m.get('affinity_cores', m['cpu_count'])} cores "
         f"(shared with other jobs: 1-min load average {m.get('load_average_1min', float('nan')):.2f} at the start), "
@@ -106,6 +170,8 @@ def main():
                      f"{c['central_fd_s'] * 1e3:.1f} ms | {c['fd_over_analytic_time']:.1f}x | "
                      f"{c['max_relative_difference']:.1e} |")
     lines.append("")
+    if (HERE / "vehicle.json").exists():
+        lines += vehicle_lines(json.loads((HERE / "vehicle.json").read_text()))
     (HERE / "README.md").write_text("\n".join(lines))
     print(f"wrote {HERE / 'README.md'}")
     return 0

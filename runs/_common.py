@@ -143,13 +143,15 @@ def machine_info():
 
 
 def run_context(surrogate="default"):
-    """When, at which commit and with which surrogate a benchmark ran: stored beside its result so a
-    recorded number says which model produced it.  The commit is that of the checkout holding these
+    """When, at which commit, with which surrogate and under which default power model (HoverVehicle's)
+    a benchmark ran: stored beside its result so a recorded number says which model produced it.  The commit is that of the checkout holding these
     scripts (``git rev-parse`` run here, in run-script tooling: the library never runs git)."""
+    from marsflap.physics.power import POWER_MODEL_DEFAULT
     from marsflap.surrogate.registry import describe
 
     info = {"date_utc": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M"),
-            "surrogate": surrogate, "surrogate_label": describe(surrogate)}
+            "surrogate": surrogate, "surrogate_label": describe(surrogate),
+            "power_model_default": POWER_MODEL_DEFAULT}
     try:
         head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
                               cwd=HERE)

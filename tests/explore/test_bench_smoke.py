@@ -5,6 +5,7 @@ import json
 
 from script_loader import load_script
 
+from marsflap.physics.power import POWER_MODEL_DEFAULT
 from marsflap.surrogate.registry import describe
 
 
@@ -13,9 +14,10 @@ def load(name):
 
 
 def assert_context(result):
-    """Every result says which surrogate produced it, when, and at which commit."""
+    """Every result says which surrogate and default power model produced it, when, and at which commit."""
     c = result["context"]
     assert c["surrogate"] == "default" and c["surrogate_label"] == describe("default")
+    assert c["power_model_default"] == POWER_MODEL_DEFAULT
     assert len(c["date_utc"]) == 16 and c["git_commit"]
 
 
@@ -43,3 +45,15 @@ def test_bench_doe_quick(tmp_path):
     assert r["cases"] == 6
     assert_context(r)
     assert all(t["max_relative_difference"] < 1e-5 for t in r["total_derivatives"])
+
+
+def test_bench_vehicle_quick(tmp_path):
+    assert load("bench_vehicle").main(["--quick", "--out", str(tmp_path)]) == 0
+    r = json.loads((tmp_path / "vehicle.json").read_text())
+    assert_context(r)
+    assert r["power_model"] == r["power_model_default"] == POWER_MODEL_DEFAULT
+    assert r["power_eq16_18"]["max_rel_diff_numpy_vs_casadi"] < 1e-12
+    assert {(row["n"], row["partials"]) for row in r["power_scaling"]} == {(200, False), (400, False), (200, True),
+                                                                          (400, True)}
+    assert all(row["peak_rss_GB"] > 0 for row in r["power_scaling"])
+    assert r["mission"]["designs"] == 4 and "load_average_1min_start" in r["load"]
