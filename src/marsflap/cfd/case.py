@@ -41,6 +41,7 @@ from pathlib import Path
 import numpy as np
 
 from marsflap.cfd.design import FlappingDesign
+from marsflap.cfd.processes import process_alive
 
 
 def _foamlib():
@@ -85,17 +86,6 @@ def _pid_in(lock_path):
         return None
 
 
-def _pid_alive(pid):
-    """True when a process with this PID exists (ours to signal or not)."""
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
-
-
 #: how long (s) a refused process waits for the lock's holder to have written its PID.  The holder
 #: writes it microseconds after taking the lock; the bound only covers a holder descheduled in that
 #: gap on a loaded machine, and is kept well under a second so a refusal stays prompt.
@@ -121,8 +111,8 @@ def _try_lock(fh, path, case_dir):
         pid = _pid_in(path)
         now = time.monotonic()
         deadline = deadline if deadline is not None else now + HOLDER_PID_WAIT
-        if (pid is not None and _pid_alive(pid)) or now >= deadline:
-            if pid is not None and not _pid_alive(pid):
+        if (pid is not None and process_alive(pid)) or now >= deadline:
+            if pid is not None and not process_alive(pid):
                 pid = None
             raise CaseBusyError(f"case {case_dir} is in use by another marsflap process "
                                 f"(PID {pid if pid is not None else 'unknown'}, lock {path}): "

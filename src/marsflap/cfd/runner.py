@@ -44,6 +44,7 @@ from pathlib import Path
 from marsflap.cfd.case import (CASE_FILE, N_REFINE, CaseBusyError, case_lock, json_text,
                                   read_case_meta, read_json, write_json_atomic)
 from marsflap.cfd.design import FlappingDesign
+from marsflap.cfd.processes import process_alive, process_start
 
 STATUS_FILE = "marsflap_status.json"
 RESULTS_FILE = "marsflap_results.json"
@@ -136,34 +137,6 @@ def process_group_members(pgid):
         if fields[0] != "Z" and int(fields[2]) == int(pgid):
             out.append(int(d.name))
     return out
-
-
-def _proc_start(pid):
-    """Start time of process ``pid`` (clock ticks since boot), None if unknown or gone."""
-    try:
-        stat = Path(f"/proc/{int(pid)}/stat").read_text()
-    except (OSError, ValueError, TypeError):
-        return None
-    fields = stat[stat.rindex(")") + 2:].split()
-    return None if fields[0] == "Z" else int(fields[19])
-
-
-def _alive(pid, start=None):
-    """True when process ``pid`` runs (and, when ``start`` was recorded, is the same process)."""
-    if not isinstance(pid, int) or pid <= 0:
-        return False
-    now = _proc_start(pid)
-    if now is None:
-        if Path("/proc/self").exists():
-            return False
-        try:
-            os.kill(pid, 0)
-        except ProcessLookupError:
-            return False
-        except PermissionError:
-            return True
-        return True
-    return start is None or now == start
 
 
 def check_wall_time_limit(value, name="wall_time_limit"):
@@ -396,7 +369,7 @@ def case_state(case_dir):
         return "stale", msg
     st = read_status(case_dir) or {}
     s = st.get("state")
-    if s in ACTIVE_STATES and not _alive(st.get("pid"), st.get("pid_start")):
+    if s in ACTIVE_STATES and not process_alive(st.get("pid"), st.get("pid_start")):
         return "interrupted", (f"interrupted: status {s!r} but its run (PID {st.get('pid')}) is "
                                f"gone (stale PID)")
     if s is None:
@@ -438,7 +411,7 @@ def _run_tool(cmd, case_dir, log_name, env, deadline, watch=None, poll=0.5, prog
         try:
             _set_status(case_dir, (read_status(case_dir) or {}).get("state", "running"),
                         tool=name, tool_pid=proc.pid,
-                        tool_pid_start=_proc_start(proc.pid))
+                        tool_pid_start=process_start(proc.pid))
             rc = _supervise(proc, log, deadline, watch, poll, progress)
         finally:
             # never leave a solver running behind an interrupted or killed caller
@@ -714,14 +687,14 @@ def _recover_stale(case_dir, progress=None):
     if not st or st.get("state") not in ACTIVE_STATES:
         return None
     pid = st.get("pid")
-    if pid != os.getpid() and _alive(pid, st.get("pid_start")):
+    if pid != os.getpid() and process_alive(pid, st.get("pid_start")):
         raise CaseBusyError(f"case {case_dir} is being run by PID {pid} (status "
                             f"{st.get('state')!r}) although it holds no lock (an older marsflap?): "
                             f"wait for it to finish or stop that process", str(case_dir), pid)
     msg = (f"the run by PID {pid} ended without finishing (status {st.get('state')!r} with a "
            f"dead PID: stale)")
     tool_pid = st.get("tool_pid")
-    if _alive(tool_pid, st.get("tool_pid_start")):
+    if process_alive(tool_pid, st.get("tool_pid_start")):
         try:
             cwd = Path(os.readlink(f"/proc/{tool_pid}/cwd")).resolve()
         except OSError:
@@ -802,7 +775,7 @@ def _run_pipeline(case_dir, meta, design, n_procs, env, tools, wall_time_limit, 
     deadline = t0 + float(wall_time_limit)
     timings = {}
     try:
-        _set_status(case_dir, "meshing", pid=os.getpid(), pid_start=_proc_start(os.getpid()),
+        _set_status(case_dir, "meshing", pid=os.getpid(), pid_start=process_start(os.getpid()),
                     cause=None, message=None)
         mesh_info = mesh_case(case_dir, env, deadline, progress)
         timings["mesh_s"] = time.monotonic() - t0
