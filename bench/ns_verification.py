@@ -150,7 +150,7 @@ def report(data):
     lines += ["", "The machine was shared: another engineer's runs used one to two of the two "
                   "cores during these measurements (load average column), which is why 2 ranks "
                   "ran slower than one here; on an idle machine of this kind 2 ranks gave "
-                  "1.8-1.95x (../shared/notes/openfoam.md). Rerun `python bench/ns_verification.py "
+                  "1.8-1.95x (docs/openfoam.md). Rerun `python bench/ns_verification.py "
                   "--worst-case` on an idle machine to refresh."]
     (RESULTS / "ns_verification.md").write_text("\n".join(lines) + "\n")
     (RESULTS / "ns_verification.json").write_text(json.dumps(data, indent=1, default=float))

@@ -207,7 +207,7 @@ def courant_speed(d, n=4000):
 
 def _speedup(n_procs):
     """Parallel speed-up on this 2-core machine: 2 ranks ran 1.8-1.95 x serial
-    (notes/openfoam.md); more ranks than cores gain nothing."""
+    (docs/openfoam.md); more ranks than cores gain nothing."""
     return 1.0 if n_procs <= 1 else 1.9
 
 
