@@ -405,8 +405,10 @@ def main(argv=None):
             st = RunSettings(level=lv, n_periods=args.n_periods, max_courant=1.0, write_fields=False,
                              **({} if variant is None else VARIANTS[variant][0]))
             case = out / "cases" / d.case_name(st.identity())
+            ran = False       # a case that was run (or resumed) in this call, not only read back
             try:
-                if not (case.exists() and finished_results(case)) and read_record(results, study, st, case):
+                finished = case.exists() and finished_results(case)
+                if not finished and read_record(results, study, st, case):
                     res = read_record(results, study, st, case)
                     print(f"{key} {lv:9s}: read back from its record, <CL> period {args.n_periods} "
                           f"{res['CL_per_period'][-1]:.4f}", flush=True)
@@ -415,6 +417,7 @@ def main(argv=None):
                     t0 = time.time()
                     res = run_case(case, n_procs=args.n_procs, wall_time_limit=args.wall_time_limit)
                     res = {**res, **period_extras(case)}
+                    ran = not finished
                     write_record(results, study, st, case,
                                  {k: v for k, v in res.items() if not (isinstance(v, float) and not math.isfinite(v))})
                     print(f"{key} {lv:9s}: cells {res['cells']}, <CL> period {args.n_periods} "
@@ -427,7 +430,7 @@ def main(argv=None):
             rows_by_point[key].sort(key=lambda r: r["cells_per_chord"])
             done += 1
             write_outputs(rows_by_point, results, REFERENCE, hist)
-            if args.commit:
+            if args.commit and ran:      # a read-back changes no record: nothing to commit
                 try:
                     git_commit([results], f"Li & Nabawy 2022 validation {key}: level {lv} done, <CL> period "
                                f"{args.n_periods} {res['CL_per_period'][-1]:.4f}", cwd=ROOT)
