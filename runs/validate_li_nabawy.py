@@ -418,8 +418,10 @@ def main(argv=None):
                     res = run_case(case, n_procs=args.n_procs, wall_time_limit=args.wall_time_limit)
                     res = {**res, **period_extras(case)}
                     ran = not finished
-                    write_record(results, study, st, case,
-                                 {k: v for k, v in res.items() if not (isinstance(v, float) and not math.isfinite(v))})
+                    if ran or not read_record(results, study, st, case):   # a read-back keeps its record
+                        write_record(results, study, st, case,
+                                     {k: v for k, v in res.items()
+                                      if not (isinstance(v, float) and not math.isfinite(v))})
                     print(f"{key} {lv:9s}: cells {res['cells']}, <CL> period {args.n_periods} "
                           f"{res['CL_per_period'][-1]:.4f}, <CD> {res['CD_per_period'][-1]:.4f}, "
                           f"wall {res['wall_s']:.0f} s (this call {time.time() - t0:.0f} s)", flush=True)
