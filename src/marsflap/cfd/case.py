@@ -100,7 +100,7 @@ def _try_lock(fh, path, case_dir):
     overwrite.  So a refused process can see an empty file or a dead PID for a moment: it waits,
     at most HOLDER_PID_WAIT, for a live PID, re-trying the lock on every look, so that a holder
     that has just let go is not reported at all."""
-    deadline = None
+    deadline = time.monotonic() + HOLDER_PID_WAIT
     while True:
         try:
             fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -109,11 +109,9 @@ def _try_lock(fh, path, case_dir):
             if exc.errno not in (errno.EAGAIN, errno.EACCES, errno.EWOULDBLOCK):
                 raise
         pid = _pid_in(path)
-        now = time.monotonic()
-        deadline = deadline if deadline is not None else now + HOLDER_PID_WAIT
-        if (pid is not None and process_alive(pid)) or now >= deadline:
-            if pid is not None and not process_alive(pid):
-                pid = None
+        if pid is not None and not process_alive(pid):
+            pid = None          # a dead holder's PID, left for the next holder to overwrite
+        if pid is not None or time.monotonic() >= deadline:
             raise CaseBusyError(f"case {case_dir} is in use by another marsflap process "
                                 f"(PID {pid if pid is not None else 'unknown'}, lock {path}): "
                                 f"wait for it to finish or stop that process", str(case_dir), pid)
