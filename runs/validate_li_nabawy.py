@@ -408,8 +408,9 @@ def main(argv=None):
             ran = False       # a case that was run (or resumed) in this call, not only read back
             try:
                 finished = case.exists() and finished_results(case)
-                if not finished and read_record(results, study, st, case):
-                    res = read_record(results, study, st, case)
+                recorded = read_record(results, study, st, case)
+                if not finished and recorded:
+                    res = recorded
                     print(f"{key} {lv:9s}: read back from its record, <CL> period {args.n_periods} "
                           f"{res['CL_per_period'][-1]:.4f}", flush=True)
                 else:
@@ -418,7 +419,7 @@ def main(argv=None):
                     res = run_case(case, n_procs=args.n_procs, wall_time_limit=args.wall_time_limit)
                     res = {**res, **period_extras(case)}
                     ran = not finished
-                    if ran or not read_record(results, study, st, case):   # a read-back keeps its record
+                    if ran or not recorded:      # a finished case read back keeps its record
                         write_record(results, study, st, case,
                                      {k: v for k, v in res.items()
                                       if not (isinstance(v, float) and not math.isfinite(v))})
