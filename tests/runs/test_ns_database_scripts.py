@@ -288,7 +288,7 @@ def test_train_with_mesh_correction_and_phase_model(tmp_path):
                      str(correction), "--phase", "--record", str(tmp_path / "rec")]) == 0
     ens = registry.load_ensemble(str(out), "CL")
     assert "mesh correction" in ens.manifest["label"]
-    assert "accuracy: mesh-corrected medium data, combined error" in registry.describe(str(out))
+    assert "precision (against marsflap's own finer meshes): mesh-corrected medium data, combined error" in registry.describe(str(out))
     models, _ = load_correction(correction)
     r_cl = models["CL"].evaluate(ens.manifest["training_domain"]["aspect_ratio"][0], 0.2, 100.0)[0]
     assert float(r_cl) != 1.0

@@ -32,7 +32,8 @@ def test_v2_is_the_default_and_the_medium_models_stay_selectable():
     for medium in ("navier-stokes", "navier-stokes-first-two-periods"):
         assert medium in MODELS and "mesh correction" not in load_ensemble(medium, "CL").manifest["label"]
     text = describe()
-    assert "accuracy: mesh-corrected medium data, combined error" in text and "CL 9.3 %" in text
+    assert "precision (against marsflap's own finer meshes): mesh-corrected medium data, combined error" in text
+    assert "CL 9.3 %" in text
     assert "below the fine mesh" in describe("navier-stokes")          # the medium label keeps its accuracy
 
 

@@ -147,19 +147,52 @@ KNOWN_ACCURACY = {
 }
 
 
+#: distance of marsflap's Navier-Stokes set-up (cfd.case: the one every NS data set here comes from)
+#: to an independent published flapping-wing computation: Li & Nabawy (2022), Insects 13(5):459,
+#: OpenFOAM-7 pimpleFoam at 3 M cells, reproduced with their planform and kinematics at the medium
+#: level (the level of the NS databases) by runs/validate_li_nabawy.py.  The numbers are those of
+#: runs/results/validation/li_nabawy.json (a test keeps them equal).  Unlike KNOWN_ACCURACY and the
+#: mesh correction's combined error (our own finer meshes: precision), this is accuracy against a
+#: reference outside marsflap.
+NS_SETUP_VALIDATION = {
+    "reference": "Li & Nabawy 2022 (Insects 13(5):459), 3D NS, OpenFOAM-7, 3 M cells",
+    "level": "medium",
+    "CL_diff_pct": {"AR3_Re100": 13.0, "AR1.5_Re100": 20.0},
+    "record": "runs/results/validation/li_nabawy.md",
+}
+
+
+def validation(name="default"):
+    """The NS set-up's distance to the published reference (:data:`NS_SETUP_VALIDATION`) for a model
+    trained on marsflap's NS data, else None (the quasi-steady model's data are not NS)."""
+    dataset = load_ensemble(name, "CL").manifest["trained_on"]["dataset"]
+    return dict(NS_SETUP_VALIDATION) if dataset.startswith("navier_stokes") else None
+
+
+def validation_text(record):
+    """One line for a :func:`validation` record, e.g. for ``describe``."""
+    points = ", ".join(f"{d:+.0f} % at {p.replace('_', ' / ').replace('AR', 'AR ').replace('Re', 'Re ')}"
+                       for p, d in record["CL_diff_pct"].items())
+    return (f"accuracy (validation of the NS set-up, {record['level']} mesh, against {record['reference']}): "
+            f"<CL> {points} ({record['record']})")
+
+
 def describe(name="default"):
-    """A one-line label of the model's provenance (fidelity included, and the measured accuracy of its
-    data where :data:`KNOWN_ACCURACY` has it), for tables and plots."""
+    """A one-line label of the model's provenance (fidelity included, the measured accuracy of its
+    data where :data:`KNOWN_ACCURACY` or its mesh correction has it, and for NS data the set-up's
+    distance to the published reference, :func:`validation`), for tables and plots."""
     ens = load_ensemble(name, "CL")
     m = ens.manifest
     dataset = m["trained_on"]["dataset"]
     accuracy = KNOWN_ACCURACY.get(dataset)
     corrected = ((m["trained_on"].get("source") or {}).get("mesh_correction") or {}).get("combined_error")
     if corrected:       # the corrected data carry their own measured error (campaign.mesh_correction)
-        accuracy = ("accuracy: mesh-corrected medium data, combined error (leave-one-out and target "
-                    "uncertainty) " + ", ".join(f"{q} {100 * e:.1f} %" for q, e in corrected.items()))
+        accuracy = ("precision (against marsflap's own finer meshes): mesh-corrected medium data, "
+                    "combined error (leave-one-out and target uncertainty) " + ", ".join(f"{q} {100 * e:.1f} %" for q, e in corrected.items()))
+    checked = validation(name)
     return (f"{m.get('label', '?')}, trained on data set '{dataset}'; "
-            f"means: {averaging(ens.manifest)}" + (f"; {accuracy}" if accuracy else ""))
+            f"means: {averaging(ens.manifest)}" + (f"; {accuracy}" if accuracy else "")
+            + (f"; {validation_text(checked)}" if checked else ""))
 
 
 def averaging(manifest):

@@ -1,0 +1,34 @@
+"""The NS set-up's distance to the published reference (issue 19) is shown with every NS-trained
+model, and its numbers are those the validation run recorded."""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from marsflap.surrogate import registry
+
+RECORD = Path(__file__).resolve().parents[2] / "runs" / "results" / "validation" / "li_nabawy.json"
+
+
+def test_stated_distances_are_the_recorded_ones():
+    points = json.loads(RECORD.read_text())["points"]
+    level = registry.NS_SETUP_VALIDATION["level"]
+    for point, stated in registry.NS_SETUP_VALIDATION["CL_diff_pct"].items():
+        row = next(r for r in points[point]["rows"] if r["level"] == level)
+        assert row["CL_diff_pct"] == pytest.approx(stated, abs=0.05), point
+    assert registry.NS_SETUP_VALIDATION["record"] == "runs/results/validation/li_nabawy.md"
+    assert (RECORD.parent / "li_nabawy.md").exists()
+
+
+@pytest.mark.parametrize("name", ["default", "navier-stokes", "navier-stokes-first-two-periods"])
+def test_every_ns_model_names_its_validation_as_accuracy(name):
+    text = registry.describe(name)
+    assert "accuracy (validation of the NS set-up, medium mesh, against Li & Nabawy 2022" in text
+    assert "+13 % at AR 3 / Re 100" in text and "+20 % at AR 1.5 / Re 100" in text
+    assert registry.validation(name)["CL_diff_pct"] == registry.NS_SETUP_VALIDATION["CL_diff_pct"]
+
+
+def test_the_low_fidelity_model_claims_no_ns_validation():
+    assert registry.validation("quasi-steady") is None
+    assert "Li & Nabawy" not in registry.describe("quasi-steady")
