@@ -148,7 +148,7 @@ def _ingenuity(eta, ARs, ks):
             "mach_max": 0.1 * np.ones(n), "eta_flap": eta * np.ones(n), "eta_pitch": eta * np.ones(n),
             "specific_power": CLS["specific_power"] * np.ones(n), "torque_density": CLS["torque_density"] * np.ones(n),
             "efficiency": CLS["efficiency"] * np.ones(n),
-            "specific_energy": mb.SPECIFIC_ENERGY_DEFAULT * np.ones(n),
+            "specific_energy": mb.BATTERY_SPECIFIC_ENERGY_DEFAULT * np.ones(n),
             "depth_of_discharge": mb.DEPTH_OF_DISCHARGE_DEFAULT * np.ones(n),
             "structure_fraction": mb.STRUCTURE_FRACTION_DEFAULT * np.ones(n),
             "m_avionics": mb.AVIONICS_MASS_DEFAULT * np.ones(n), "P_avionics": np.zeros(n),

@@ -3,8 +3,8 @@
 import numpy as np
 import openmdao.api as om
 
-from ..physics.mass_budget import (AVIONICS_POWER_DEFAULT, DEPTH_OF_DISCHARGE_DEFAULT, SPECIFIC_ENERGY_DEFAULT,
-                                   battery_mass)
+from ..physics.mass_budget import AVIONICS_POWER_DEFAULT, DEPTH_OF_DISCHARGE_DEFAULT, battery_mass
+from ..physics.power import BATTERY_SPECIFIC_ENERGY_DEFAULT
 from ..physics.validation import check_range
 
 
@@ -29,7 +29,7 @@ class BatterySizing(om.ExplicitComponent):
                        desc="electrical-to-mechanical efficiency of actuators, transmission and drive")
         self.add_input("P_avionics", val=AVIONICS_POWER_DEFAULT * v, units="W", desc="avionics electrical power")
         self.add_input("flight_time_required", val=600.0 * v, units="s", desc="required hover flight time")
-        self.add_input("specific_energy", val=SPECIFIC_ENERGY_DEFAULT * v, units="J/kg", desc="battery specific energy S_b")
+        self.add_input("specific_energy", val=BATTERY_SPECIFIC_ENERGY_DEFAULT * v, units="J/kg", desc="battery specific energy S_b")
         self.add_input("depth_of_discharge", val=DEPTH_OF_DISCHARGE_DEFAULT * v, units=None,
                        desc="usable fraction of the battery's rated energy")
         self.add_output("P_electric", val=v, units="W", desc="electrical power drawn from the battery")

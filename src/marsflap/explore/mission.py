@@ -10,6 +10,7 @@ import openmdao.api as om
 
 from ..groups.mission_scan import SPIRAL_OUTPUTS, find_fixed_point, light_root, mass_spiral  # noqa: F401
 from ..physics.mass_budget import ACTUATOR_CLASSES, MISSION_DEFAULTS, actuator_class
+from ..physics.power import BATTERY_SPECIFIC_ENERGY_DEFAULT
 
 
 # ---- solving and reporting ----------------------------------------------------------------------------
@@ -208,7 +209,7 @@ def feasibility_map(payloads, flight_times, aspect_ratio=4.0, reduced_frequency=
     values = {"m_payload": 0.0, "flight_time_required": 1.0, "aspect_ratio": aspect_ratio,
               "reduced_frequency": reduced_frequency, "mach_max": 0.1, "eta_flap": eta, "eta_pitch": eta,
               "specific_power": cls["specific_power"], "torque_density": cls["torque_density"],
-              "efficiency": cls["efficiency"], "specific_energy": mb.SPECIFIC_ENERGY_DEFAULT,
+              "efficiency": cls["efficiency"], "specific_energy": BATTERY_SPECIFIC_ENERGY_DEFAULT,
               "depth_of_discharge": mb.DEPTH_OF_DISCHARGE_DEFAULT, "structure_fraction": mb.STRUCTURE_FRACTION_DEFAULT,
               "m_avionics": mb.AVIONICS_MASS_DEFAULT, "P_avionics": mb.AVIONICS_POWER_DEFAULT,
               "wing_mass_fraction": 0.027}

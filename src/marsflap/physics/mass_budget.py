@@ -53,20 +53,17 @@ import numpy as np
 
 from . import casadi_kinematics as ck
 from . import waveforms
+from .power import BATTERY_SPECIFIC_ENERGY_DEFAULT, N_WINGS, wing_mass_partials
 
 #: the mission design defaults, shared by ``explore.mission`` (solve_mission, minimise_gross_mass) and
 #: ``marsflap mission`` (one table, so the two cannot disagree): the paper's showcase wing (AR 4, k 0.2,
 #: section 3) and full elastic recovery of the negative inertial power (eta = 1, eq. 18)
 MISSION_DEFAULTS = {"aspect_ratio": 4.0, "reduced_frequency": 0.2, "eta": 1.0, "actuator": "bldc-gearbox"}
 
-#: number of wings (section 2)
-N_WINGS = 2
 #: axes with an actuator per wing
 AXES = ("flap", "pitch")
 
 # ---- defaults and their sources ------------------------------------------------------------------
-#: battery specific energy, J/kg: Pohly et al. 2021 section 3.4 (lithium-polymer, their ref. [64])
-SPECIFIC_ENERGY_DEFAULT = 500e3
 #: usable depth of discharge of a lithium-polymer cell: Li-polymer cell makers rate cycle life at 100 %
 #: DoD and state that in practice cells are recharged after using 70-80 % of their capacity
 #: (Bestech Power, "Li-Polymer Battery Knowledge", https://www.bestechpower.com/News/lipolymerknowledge.html);
@@ -246,9 +243,11 @@ def structure_mass(mass, structure_fraction):
 
 def wings_mass_fraction(mass, wing_mass_fraction):
     """Mass of both wings as the paper's fraction of the vehicle mass (Pohly et al. 2021 section 3.4,
-    2.7 % from insect data): m_wings = wing_mass_fraction m (kg), with its partials."""
-    return ({"m_wings": wing_mass_fraction * mass},
-            {"m_wings": {"mass": wing_mass_fraction, "wing_mass_fraction": mass}})
+    2.7 % from insect data): m_wings = N_WINGS m_w = wing_mass_fraction m (kg), with its partials;
+    the one-wing mass m_w is :func:`marsflap.physics.power.wing_mass`."""
+    one, d_one = wing_mass_partials(mass, wing_mass_fraction)
+    return ({"m_wings": N_WINGS * one["m_w"]},
+            {"m_wings": {v: N_WINGS * d for v, d in d_one["m_w"].items()}})
 
 
 def wings_mass_areal(mass, S, wing_areal_density):
