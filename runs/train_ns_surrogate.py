@@ -22,12 +22,14 @@ C_M,pitch over the cycle, :mod:`marsflap.surrogate.phase_model`) from the per-ca
 data set that hold phase-binned histories (the v2 records), corrected the same way with
 ``--mesh-correction``; it is what ``power_model='eq16-18'`` needs.  ``--install`` with both installs
 the v2 model ('navier-stokes-v2', ``src/marsflap/surrogate/data/navier_stokes_v2``; from the complete
-v2 database only).
+v2 database only), or with ``--install-as navier-stokes-v3`` the v3 model (the same database times the
+correction refit with the interior ladders of issue 19, ``src/marsflap/surrogate/data/navier_stokes_v3``).
 
 Usage: python runs/train_ns_surrogate.py [--dataset runs/results/ns_database/navier_stokes.csv]
           [--out out/ns_surrogate] [--install] [--members 5] [--adam-steps 1500] [--lbfgs-steps 300]
           [--record runs/results/ns_surrogate] [--averaging periods-2-n|first-two-periods]
           [--mesh-correction runs/results/mesh_correction/correction.json] [--phase | --phase-only]
+          [--install-as navier-stokes-v2|navier-stokes-v3]
 
 ``--phase-only`` adds the phase-resolved model to a directory that already has the networks of the
 means (their files stay untouched): with ``--install`` and no correction, to the medium model
@@ -95,6 +97,9 @@ def parse_args(argv=None):
                    help="window of the means (default periods-2-n; first-two-periods: the paper's eq. 2)")
     p.add_argument("--mesh-correction", default=None, help="correction.json of runs/mesh_correction.py")
     p.add_argument("--phase", action="store_true", help="also train the phase-resolved model from the records")
+    p.add_argument("--install-as", default="navier-stokes-v2", choices=sorted(OPTIONAL_MODELS),
+                   help="registered name a corrected model (--mesh-correction --phase --install) installs as "
+                        "(default navier-stokes-v2; navier-stokes-v3: the correction refit with the interior ladders)")
     p.add_argument("--phase-only", action="store_true",
                    help="train only the phase-resolved model (implies --phase) and add it to the model directory, "
                         "keeping its networks of the means; with --install and without --mesh-correction: the "
@@ -132,7 +137,7 @@ def main(argv=None):
     v2 = a.install and a.mesh_correction and a.phase
     if v2 and a.averaging != "periods-2-n":
         raise SystemExit("the v2 model is trained on the periods-2-n means")
-    out = ((OPTIONAL_MODELS["navier-stokes-v2"] if v2 else MODELS[INSTALL_AS[a.averaging]]) if a.install
+    out = ((OPTIONAL_MODELS[a.install_as] if v2 else MODELS[INSTALL_AS[a.averaging]]) if a.install
            else Path(a.out).resolve())
     if a.phase_only:
         if not (out / "CL.json").exists():

@@ -284,7 +284,10 @@ def test_corrected_dataset_scales_means_and_histories_by_the_fitted_ratio(tmp_pa
               "CP_aero_pitch": CorrectionModel("CP_aero_pitch", "constant", ((0, 0, 0),), (0.9,), box)}
     path = tmp_path / "correction.json"
     path.write_text(json.dumps({"quantities": {q: {"model": m.to_dict(), "combined_error": 0.05}
-                                               for q, m in models.items()}}))
+                                               for q, m in models.items()},
+                                "ladders": [{"study": "AR2_k0.2_Re100", "family": "uniform"},
+                                            {"study": "AR4_k0.4_Re1225", "family": "uniform"},
+                                            {"study": "AR4_k0.4_Re1225_edges", "family": "edges"}]}))
     x = {"aspect_ratio": [2.0, 6.0], "reduced_frequency": [0.2, 0.6], "Re": [100.0, 15000.0]}
     ds = Dataset("ns", dict(x), {"CL": [1.0, 2.0], "CP_aero_flap": [1.0, 1.0], "CP_aero_pitch": [2.0, 2.0]},
                  ["a", "b"], {"label": "Navier-Stokes (OpenFOAM, medium mesh; high fidelity)"})
@@ -293,6 +296,8 @@ def test_corrected_dataset_scales_means_and_histories_by_the_fitted_ratio(tmp_pa
     np.testing.assert_allclose(c.outputs["CP_aero_flap"], [1.2, 1.2])
     np.testing.assert_allclose(c.outputs["CP_aero_pitch"], [1.8, 1.8])
     assert "mesh correction" in c.source["label"] and c.source["mesh_correction"]["combined_error"]["CL"] == 0.05
+    assert "mesh correction from 2 ladders;" in c.source["label"]          # the uniform ladders it was fitted to
+    assert c.source["mesh_correction"]["ladders"] == ["AR2_k0.2_Re100", "AR4_k0.4_Re1225"]
     coeffs = np.ones((2, 3, 5))
     ph = corrected_dataset(phase_dataset("ph", x, coeffs, ["a", "b"], {}, 2), path, histories=True)
     np.testing.assert_allclose(ph.outputs["CL_a0"], [1.05, 1.15])

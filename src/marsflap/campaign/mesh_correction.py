@@ -559,6 +559,8 @@ def corrected_dataset(dataset, correction_path, histories=False):
     from marsflap.surrogate.dataset import Dataset
 
     models, errors = load_correction(correction_path)
+    ladders = [lad["study"] for lad in json.loads(Path(correction_path).read_text()).get("ladders", [])
+               if lad.get("family", "uniform") == "uniform"]
     x = {n: dataset.inputs[n] for n in ("aspect_ratio", "reduced_frequency", "Re")}
     ratio = {q: m.evaluate(x["aspect_ratio"], x["reduced_frequency"], x["Re"])[0] for q, m in models.items()}
     outputs = {}
@@ -574,9 +576,10 @@ def corrected_dataset(dataset, correction_path, histories=False):
         "file": str(correction_path), "method": "medium-level values x r(AR, k, Re) learned from resolution "
         "studies (marsflap.campaign.mesh_correction)" + ("; histories scaled uniformly" if histories else ""),
         "ratio_range": {q: [float(r.min()), float(r.max())] for q, r in ratio.items()},
-        "combined_error": errors}
+        "combined_error": errors, "ladders": ladders}
     src["label"] = (src.get("label", dataset.name).replace("; high fidelity)", "")
-                    + " + mesh correction; high fidelity, multi-fidelity corrected)")
+                    + f" + mesh correction from {len(ladders)} ladder{'' if len(ladders) == 1 else 's'}; high fidelity, "
+                    "multi-fidelity corrected)")
     src["fidelity"] = "high (multi-fidelity corrected)"
     return Dataset(dataset.name + "_corrected", dict(dataset.inputs), outputs, list(dataset.case_ids), src,
                    dict(dataset.provenance), dict(dataset.split), dict(dataset.variables))

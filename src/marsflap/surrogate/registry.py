@@ -29,8 +29,10 @@ MODELS = {
 #: models registered once their directory ships: 'navier-stokes-v2' (HIGH FIDELITY, issue 13): the v2
 #: database (medium mesh with phase-binned histories) times the mesh correction learned from the
 #: resolution studies, with the phase-resolved networks (runs/train_ns_surrogate.py --mesh-correction
-#: --phase --install)
-OPTIONAL_MODELS = {"navier-stokes-v2": DATA_DIR / "navier_stokes_v2"}
+#: --phase --install --install-as navier-stokes-v2); 'navier-stokes-v3' (HIGH FIDELITY, issue 19): the
+#: same database times the correction refit with the interior ladders (--install-as navier-stokes-v3)
+OPTIONAL_MODELS = {"navier-stokes-v2": DATA_DIR / "navier_stokes_v2",
+                   "navier-stokes-v3": DATA_DIR / "navier_stokes_v3"}
 MODELS.update({name: path for name, path in OPTIONAL_MODELS.items() if (path / "CL.json").exists()})
 
 #: the model used when none is named: the v2 model (issue 13; the medium models stay selectable by name)
