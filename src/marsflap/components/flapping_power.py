@@ -56,6 +56,10 @@ _WAVEFORM = ("kappa", "delta", "pitch_amplitude")
 #: the other inputs of physics.power.flapping_power
 _INPUTS = ("mass", "wing_mass_fraction", "f", "Phi", "R", "c_root", "rho", "U_ref", "S", "CP_aero_flap",
            "CP_aero_pitch")
+#: multiplicative error factors on the aerodynamic power of each axis: factor input -> the input it scales
+#: under each power model ('upper-bound': the cycle-mean C_P; 'eq16-18': the aerodynamic moment series)
+AERO_FACTORS = {"CP_aero_flap_factor": {"upper-bound": "CP_aero_flap", "eq16-18": "CM_flap_harmonics"},
+                "CP_aero_pitch_factor": {"upper-bound": "CP_aero_pitch", "eq16-18": "CM_pitch_harmonics"}}
 #: the inputs of physics.power.flapping_power_eq18 (power_model='eq16-18')
 _INPUTS_EQ18 = ("mass", "wing_mass_fraction", "f", "Phi", "R", "c_root", "rho", "U_ref", "S", "c",
                 "CM_flap_harmonics", "CM_pitch_harmonics")
@@ -96,6 +100,15 @@ class FlappingPower(om.ExplicitComponent):
 
     The waveform parameters kappa, delta, A are options (the paper's values by default), or inputs
     with ``waveform_inputs=True`` (with their exact partials as well).
+
+    ``CP_aero_flap_factor``, ``CP_aero_pitch_factor`` (default 1: the surrogate's values) multiply the
+    aerodynamic input of each axis, ``CP_aero_*`` or, with 'eq16-18', the moment series
+    ``CM_*_harmonics``: either way the aerodynamic power of that axis, <Xi(-rate M_aero)>, scales by the
+    factor (it is homogeneous of degree one in a positive factor), which is how an error of C_P is
+    stated.  With 'eq16-18' the factor also enters the summed axis power, so its effect on ``P_total``
+    is not a plain scaling.  :mod:`marsflap.explore.uncertainty` differentiates the design with
+    respect to them to propagate the data's stated C_P accuracy and the ensemble spread; their
+    partials follow from those of the scaled input by the chain rule.
 
     Complex step: casadi is real-valued; under complex step the inertial terms are continued to
     first order with their exact casadi Jacobian (P(x + ih) = P(x) + i h P'(x) + O(h^2)), so the
@@ -149,6 +162,11 @@ class FlappingPower(om.ExplicitComponent):
                            desc="mean positive aerodynamic flap power of one wing on 0.5 rho U_ref^3 S")
             self.add_input("CP_aero_pitch", val=0.1 * v, units=None,
                            desc="mean positive aerodynamic pitch power of one wing on 0.5 rho U_ref^3 S")
+        for name, scaled in AERO_FACTORS.items():
+            self.add_input(name, val=v, units=None,
+                           desc=f"multiplicative error factor on the aerodynamic {name.split('_')[2]} power "
+                                f"(scales {scaled[o['power_model']]}; 1: the surrogate's value; see "
+                                "marsflap.explore.uncertainty)")
         if o["waveform_inputs"]:
             self.add_input("kappa", val=o["kappa"] * v, units=None, desc="flap waveform shape of eq. 3")
             self.add_input("delta", val=o["delta"] * v, units=None, desc="pitch waveform shape of eq. 4")
@@ -173,6 +191,10 @@ class FlappingPower(om.ExplicitComponent):
         deps = (flapping_power_eq18_dependencies if eq18 else flapping_power_dependencies)(o["inertia"])
         #: output -> inputs of its declared partials (the physics function's sparsity)
         self._wrt = {out: [x for x in wrt if x in inputs] for out, wrt in deps.items()}
+        for factor, scaled in AERO_FACTORS.items():       # a factor moves what its scaled input moves
+            for wrt in self._wrt.values():
+                if scaled[o["power_model"]] in wrt:
+                    wrt.append(factor)
         nc = ap.n_coefficients(o["n_harmonics"])
         for out, wrt in self._wrt.items():
             for x in wrt:
@@ -184,6 +206,8 @@ class FlappingPower(om.ExplicitComponent):
     # -- physics ------------------------------------------------------------------------------------
     def _check(self, inputs):
         err = om.AnalysisError
+        for name in AERO_FACTORS:
+            check_range(name, inputs[name], 0.0, None, low_inclusive=False, error=err)
         check_range("mass", inputs["mass"], 0.0, None, low_inclusive=False, error=err, units="kg")
         check_range("wing_mass_fraction", inputs["wing_mass_fraction"], 0.0, 1.0, low_inclusive=False,
                     high_inclusive=False, error=err)
@@ -202,12 +226,16 @@ class FlappingPower(om.ExplicitComponent):
         self._check(inputs)
         o = self.options
         wave = {k: (inputs[k] if o["waveform_inputs"] else np.full(o["num_nodes"], o[k])) for k in _WAVEFORM}
+        args = {k: inputs[k] for k in (_INPUTS_EQ18 if o["power_model"] == "eq16-18" else _INPUTS)}
+        for factor, scaled in AERO_FACTORS.items():
+            x = scaled[o["power_model"]]
+            args[x] = args[x] * (inputs[factor][:, None] if args[x].ndim == 2 else inputs[factor])
         if o["power_model"] == "eq16-18":
-            return flapping_power_eq18(**{k: inputs[k] for k in _INPUTS_EQ18}, **wave,
+            return flapping_power_eq18(**args, **wave,
                                        samples_per_period=o["samples_per_period"], inertia=o["inertia"],
                                        partials=partials, shape_partials=o["waveform_inputs"],
                                        error=om.AnalysisError)
-        return flapping_power(**{k: inputs[k] for k in _INPUTS}, **wave, samples_per_period=o["samples_per_period"],
+        return flapping_power(**args, **wave, samples_per_period=o["samples_per_period"],
                               inertia=o["inertia"], partials=partials, error=om.AnalysisError)
 
     def compute(self, inputs, outputs):
@@ -222,6 +250,17 @@ class FlappingPower(om.ExplicitComponent):
 
     def compute_partials(self, inputs, partials):
         _, d = self._evaluate(inputs, partials=True)
+        pm = self.options["power_model"]
+        scaled_by = {scaled[pm]: factor for factor, scaled in AERO_FACTORS.items()}
         for out, wrt in self._wrt.items():
             for x in wrt:
-                partials[out, x] = np.ravel(d[out][x])
+                if x in AERO_FACTORS:         # d/d factor = d/d(scaled input) . scaled input (chain rule)
+                    x0 = AERO_FACTORS[x][pm]
+                    dx = np.asarray(d[out][x0])
+                    partials[out, x] = np.sum(dx * inputs[x0], axis=-1) if dx.ndim == 2 else dx * inputs[x0]
+                elif x in scaled_by:          # the physics saw x * factor
+                    f = inputs[scaled_by[x]]
+                    dx = np.asarray(d[out][x])
+                    partials[out, x] = np.ravel(dx * (f[:, None] if dx.ndim == 2 else f))
+                else:
+                    partials[out, x] = np.ravel(d[out][x])

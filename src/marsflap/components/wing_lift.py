@@ -3,11 +3,18 @@
 import numpy as np
 import openmdao.api as om
 
+from ..physics.validation import check_range
 from ..physics.wing import wing_lift_partials
 
 
 class WingLift(om.ExplicitComponent):
-    """Eq. 12: <L> = rho U_ref^2 S <CL> / 2 for one wing (the vehicle has two, eq. 1)."""
+    """Eq. 12: <L> = rho U_ref^2 S <CL> f_CL / 2 for one wing (the vehicle has two, eq. 1).
+
+    ``CL_factor`` f_CL (default 1: eq. 12 as printed) multiplies the surrogate's <CL> where it enters
+    the lift balance, so that the Newton-solved Re, and with it c, R, f and Phi, follow an error of
+    <CL>: :mod:`marsflap.explore.uncertainty` differentiates the sized design with respect to it (the
+    data's stated accuracy and the ensemble spread, propagated), and a lift margin M sizes with
+    f_CL = 1/M (the lift at the surrogate's <CL> is then M times the weight)."""
 
     def initialize(self):
         self.options.declare("num_nodes", default=1, types=int, lower=1, desc="number of designs")
@@ -18,18 +25,26 @@ class WingLift(om.ExplicitComponent):
         self.add_input("U_ref", val=np.ones(n) * 12.0, units="m/s", desc="reference speed at R2")
         self.add_input("S", val=np.ones(n) * 0.01, units="m**2", desc="planform area of one wing")
         self.add_input("CL", val=np.ones(n), units=None, desc="cycle-mean lift coefficient")
-        self.add_output("lift", val=np.ones(n) * 0.02, units="N", desc="cycle-mean lift of one wing")
+        self.add_input("CL_factor", val=np.ones(n), units=None,
+                       desc="multiplicative error factor on <CL> in the lift (1: the surrogate's <CL>; an error "
+                            "band or 1/lift margin otherwise, see marsflap.explore.uncertainty)")
+        self.add_output("lift", val=np.ones(n) * 0.02, units="N",
+                        desc="cycle-mean lift of one wing at <CL> x CL_factor")
 
     def setup_partials(self):
         ar = np.arange(self.options["num_nodes"])
-        self.declare_partials("lift", ["rho", "U_ref", "S", "CL"], rows=ar, cols=ar)
+        self.declare_partials("lift", ["rho", "U_ref", "S", "CL", "CL_factor"], rows=ar, cols=ar)
 
     def _evaluate(self, inputs):
-        return wing_lift_partials(inputs["rho"], inputs["U_ref"], inputs["S"], inputs["CL"])
+        check_range("CL_factor", inputs["CL_factor"], 0.0, None, low_inclusive=False, error=om.AnalysisError)
+        return wing_lift_partials(inputs["rho"], inputs["U_ref"], inputs["S"], inputs["CL"] * inputs["CL_factor"])
 
     def compute(self, inputs, outputs):
         outputs["lift"] = self._evaluate(inputs)[0]["lift"]
 
     def compute_partials(self, inputs, partials):
-        for key, val in self._evaluate(inputs)[1]["lift"].items():
-            partials["lift", key] = val
+        d = self._evaluate(inputs)[1]["lift"]
+        for key in ("rho", "U_ref", "S"):
+            partials["lift", key] = d[key]
+        partials["lift", "CL"] = d["CL"] * inputs["CL_factor"]       # d/d(CL f) = d["CL"], chain rule
+        partials["lift", "CL_factor"] = d["CL"] * inputs["CL"]

@@ -49,7 +49,8 @@ def validate_design_inputs(mass, aspect_ratio, reduced_frequency, mach_max=0.1, 
 def size_design(mass, aspect_ratio=4.0, reduced_frequency=0.2, mach_max=0.1, atmosphere="mars-paper",
                 altitude=None, k_convention="paper", surrogate="default", domain_check="raise",
                 power=False, battery_fraction=0.5, power_surrogate=None, inertia="paper",
-                local_mach_limit=LOCAL_MACH_LIMIT_DEFAULT, power_model=POWER_MODEL_DEFAULT, phase_surrogate=None):
+                local_mach_limit=LOCAL_MACH_LIMIT_DEFAULT, power_model=POWER_MODEL_DEFAULT, phase_surrogate=None,
+                lift_margin=1.0, bands=False):
     """Size one or many designs (arrays broadcast together); returns a dict of numpy arrays in the
     units of :data:`SIZING_OUTPUTS` plus ``newton_iterations``.  ``mass`` in kg.
 
@@ -67,7 +68,22 @@ def size_design(mass, aspect_ratio=4.0, reduced_frequency=0.2, mach_max=0.1, atm
     ``power_model`` is 'upper-bound' (the four positive parts summed) or 'eq16-18' (the positive part of
     each axis' summed power from phase-resolved moments of ``phase_surrogate``, which must hold a phase
     model; the dict then also has ``P_total_upper_bound_W``).
+
+    ``lift_margin`` M (a number >= 1, default 1, or 'band'): the design is sized so that the lift at
+    the surrogate's <CL> is M times the weight (the lift requirement multiplied by M; in the model,
+    ``CL_factor`` = 1/M in the lift balance, so ``lift`` is the weight share and ``CL`` the surrogate's).
+    'band': M = 1/(1 - e_CL) with e_CL the <CL> error of the design sized without margin (data accuracy
+    and ensemble spread, root-sum-square, :mod:`marsflap.explore.uncertainty`): the vehicle then hovers
+    with <CL> at the lower end of its band.  The dict has ``lift_margin`` (M per design) and
+    ``CL_factor``.
+
+    ``bands=True`` adds ``bands`` ({key of SIZING_BAND_OUTPUTS / POWER_BAND_OUTPUTS: entry of
+    :func:`marsflap.explore.uncertainty.propagate`}, relative half-widths, linearised with analytic
+    total derivatives through the Newton loop) and ``band_sources`` (per design, the data accuracy and
+    ensemble spread of each coefficient, :func:`marsflap.explore.uncertainty.error_sources`).
     """
+    from . import uncertainty
+    margin = uncertainty.check_lift_margin(lift_margin)
     check_preset(atmosphere)
     if altitude is not None and not USES_ALTITUDE[atmosphere]:
         users = ", ".join(p for p, uses in USES_ALTITUDE.items() if uses)
@@ -91,10 +107,20 @@ def size_design(mass, aspect_ratio=4.0, reduced_frequency=0.2, mach_max=0.1, atm
         inputs["battery_fraction"] = np.broadcast_to(battery_fraction, (n,))
     if atmosphere != "mars-paper":
         inputs["altitude"] = altitude
-    prob = solve_problem("vehicle" if power else "sizing", inputs, n, subsystem="sizing", **options)
+    model = "vehicle" if power else "sizing"
+    if isinstance(margin, str):           # 'band': the <CL> error at the design sized without margin
+        prob = solve_problem(model, inputs, n, subsystem="sizing", **options)
+        spread = uncertainty.ensemble_spread(prob)
+        e_cl = uncertainty.coefficient_errors(uncertainty.stated_accuracy(surrogate), {"CL": spread["CL"]})["CL"]
+        margin = uncertainty.lift_margin_factor("band", e_cl)[0]
+    margin, cl_factor = uncertainty.lift_margin_factor(np.broadcast_to(margin, (n,)).astype(float))
+    if np.any(margin != 1.0):
+        inputs["CL_factor"] = cl_factor
+    prob = solve_problem(model, inputs, n, subsystem="sizing", **options)
     out = {k: prob.get_val(k, units=u).copy() for k, u in SIZING_OUTPUTS.items()}
     out.update(mass=mass, aspect_ratio=aspect_ratio, reduced_frequency=reduced_frequency, mach_max=mach_max)
     out["newton_iterations"] = newton_iterations(prob)
+    out["lift_margin"], out["CL_factor"] = margin, cl_factor
     if power:
         rows = power_report(prob)
         for key in rows[0]:
@@ -106,4 +132,12 @@ def size_design(mass, aspect_ratio=4.0, reduced_frequency=0.2, mach_max=0.1, atm
             out["P_total_upper_bound_W"] = prob.get_val("P_total_upper_bound", units="W").copy()
         out["local_mach_limit"] = local_mach_limit
         out["local_mach_exceeded"] = out["local_mach_max"] > local_mach_limit
+    if bands:
+        outputs = dict(uncertainty.SIZING_BAND_OUTPUTS, **(uncertainty.POWER_BAND_OUTPUTS if power else {}))
+        if power and power_model == "eq16-18":
+            outputs["P_total_upper_bound_W"] = ("P_total_upper_bound", "W")
+        cp_model = (phase_surrogate or power_surrogate or surrogate) if power_model == "eq16-18" else \
+            (power_surrogate or surrogate)
+        out["bands"], out["band_sources"] = uncertainty.design_bands(prob, outputs, surrogate,
+                                                                     cp_model if power else None)
     return out
