@@ -81,6 +81,22 @@ def _positive(name):
     return parse
 
 
+def parse_lift_margin(text):
+    """'1.1' -> 1.1 (a number >= 1), 'band' -> 'band' (:func:`marsflap.explore.uncertainty.lift_margin_factor`)."""
+    from .explore.uncertainty import check_lift_margin
+    try:
+        m = check_lift_margin(text)
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(str(err).replace("lift_margin", "lift-margin")) from None
+    return m if isinstance(m, str) else float(m)
+
+
+LIFT_MARGIN_HELP = ("size so that the lift at the surrogate's <CL> is M times the weight (the lift requirement x M, "
+                    "i.e. sized with <CL>/M; M >= 1, default 1), or 'band': M = 1/(1 - e_CL), e_CL the <CL> error "
+                    "(data accuracy and ensemble spread, root-sum-square) of the design sized without margin, so "
+                    "that the vehicle still hovers at the lower end of the <CL> band")
+
+
 def _mission(args):
     from .explore.mission import format_budget, minimise_gross_mass, mission_report, solve_mission
     from .physics.mass_budget import actuator_class
@@ -96,14 +112,25 @@ def _mission(args):
     for name in ("specific_power", "torque_density", "efficiency"):
         if getattr(args, name) is not None:
             inputs[name] = getattr(args, name)
+    margin = getattr(args, "lift_margin", 1.0)
+    margin_rec = None
+    if margin != 1.0:
+        margin_rec, inputs["CL_factor"] = _mission_lift_margin(args, dict(inputs), margin)
     if args.optimise:
         res = minimise_gross_mass(args.payload, args.flight_time, actuator=args.actuator, **inputs)
         rec = res["report"]
         rec["optimised"] = {"success": res["success"], "iterations": res["iterations"]}
+        # the bands at the optimum (to first order the optimum's own re-optimisation does not move them)
+        at = {k: rec[k] for k in ("mach_max",) if k in rec}
+        prob = solve_mission(args.payload, args.flight_time, rec["aspect_ratio"], rec["reduced_frequency"],
+                             actuator=args.actuator, **inputs, **at)
     else:
         prob = solve_mission(args.payload, args.flight_time, args.aspect_ratio, args.reduced_frequency,
                              actuator=args.actuator, **inputs)
         rec = mission_report(prob)
+    from .explore.uncertainty import mission_bands
+    rec.update(mission_bands(prob, rec))
+    rec["lift_margin"] = margin_rec or {"M": 1.0, "CL_factor": 1.0, "given": 1.0}
     rec["actuator"] = args.actuator
     rec["actuator_overrides"] = {n: getattr(args, n) for n in ("specific_power", "torque_density", "efficiency")
                                  if getattr(args, n) is not None}
@@ -112,7 +139,84 @@ def _mission(args):
         print(json.dumps(rec, indent=2))
     else:
         print(format_budget(rec, args.actuator))
+        print("")
+        print(format_mission_bands(rec))
     return 0
+
+
+def _mission_lift_margin(args, inputs, margin):
+    """({'M', 'CL_factor', 'given'}, CL_factor) of a mission's --lift-margin: a number, or 'band' from the
+    <CL> error of the mission sized without margin (at --aspect-ratio/--reduced-frequency)."""
+    from .explore.mission import solve_mission
+    from .explore import uncertainty
+    e_cl = None
+    if margin == "band":
+        prob = solve_mission(args.payload, args.flight_time, args.aspect_ratio, args.reduced_frequency,
+                             actuator=args.actuator, **inputs)
+        spread = uncertainty.ensemble_spread(prob)
+        e_cl = uncertainty.coefficient_errors(uncertainty.stated_accuracy(), {"CL": spread["CL"]})["CL"]
+    M, f = uncertainty.lift_margin_factor(margin, e_cl)
+    import numpy as np
+    M, f = float(np.ravel(M)[0]), float(np.ravel(f)[0])
+    return {"M": M, "CL_factor": f, "given": margin}, f
+
+
+#: the mission numbers shown with their bands: report key -> (label, scale to the shown unit, unit)
+MISSION_BAND_ROWS = {"gross_mass_kg": ("gross mass", 1e3, "g"), "battery_kg": ("battery mass", 1e3, "g"),
+                     "actuators_kg": ("actuator mass", 1e3, "g"), "R_m": ("wing span R", 100.0, "cm"),
+                     "f_Hz": ("flapping frequency f", 1.0, "Hz"), "Phi_deg": ("flapping amplitude Phi", 1.0, "deg"),
+                     "Re": ("Reynolds number Re", 1.0, ""), "P_shaft_W": ("shaft power (mean)", 1.0, "W"),
+                     "P_electric_W": ("electrical power", 1.0, "W")}
+
+
+def format_mission_bands(rec):
+    """The mission's numbers with their bands (+-), the lift margin and the sources, as text."""
+    rows = []
+    for key, (label, scale, unit) in MISSION_BAND_ROWS.items():
+        if key in rec and key in rec.get("bands", {}):
+            u = f" {unit}" if unit else ""
+            rows.append((label, f"{rec[key] * scale:.4g}{u}" + band_text(rec["bands"][key], scale, unit)))
+    rows += band_footer(rec)
+    w = max(len(a) for a, _ in rows)
+    return "with bands (+-)\n" + "\n".join(f"{a:<{w}}  {b}" for a, b in rows)
+
+
+def band_text(band, scale=1.0, unit=""):
+    """'  +- 0.96 cm (4.2 %, from <CL>)' for a band of :func:`marsflap.explore.uncertainty.band_record`
+    (``scale`` converts its units to the shown ``unit``)."""
+    if not band["from"]:
+        return "  (exact: no coefficient error moves it)"
+    import numpy as np
+    u = f" {unit}" if unit else ""
+    sig = lambda x: np.format_float_positional(x * scale, precision=2, unique=False, fractional=False,  # noqa: E731
+                                               trim="k").rstrip(".")
+    src = ", ".join(band["from"])
+    if "plus" in band:          # asymmetric band ends (a mission's re-solves)
+        if band["plus"] is None or band["minus"] is None:
+            return f"  band reaches a mission that does not close (from {src})"
+        y = abs(band["high"] - band["plus"]) or 1.0
+        return (f"  +{sig(band['plus'])}/-{sig(band['minus'])}{u} (+{100 * band['plus'] / y:.2g} %/"
+                f"-{100 * band['minus'] / y:.2g} %, from {src})")
+    return f"  +- {sig(band['plus_minus'])}{u} ({100 * band['relative']:.2g} %, from {src})"
+
+
+def band_footer(rec):
+    """Table rows that say how the bands are made, what errors went in and the lift margin used."""
+    from .explore.uncertainty import QUANTITIES, source_text
+    rows = []
+    lm = rec.get("lift_margin")
+    if lm is not None:
+        M = lm["M"] if isinstance(lm, dict) else lm
+        given = lm.get("given") if isinstance(lm, dict) else M
+        text = (f"{M:.4g}: the lift at the surrogate's <CL> is {M:.4g} x the weight (sized with <CL>/{M:.4g})"
+                if M != 1.0 else "1 (lift = weight at the surrogate's <CL>)")
+        if given == "band":
+            text += "; 'band': hovers with <CL> at the lower end of its band"
+        rows.append(("lift margin (--lift-margin)", text))
+    rows.append(("bands (+-)", rec.get("band_method", "")))
+    for q, src in (rec.get("band_errors") or {}).items():
+        rows.append((f"{QUANTITIES[q][1]} error in the bands", source_text(q, src)))
+    return rows
 
 
 #: JSON keys of ``marsflap size --json``: key -> (sizing output, units)
@@ -183,7 +287,8 @@ def _size(args):
                           surrogate=args.surrogate, domain_check=args.domain_check, power=power,
                           battery_fraction=args.battery_fraction, power_surrogate=args.power_surrogate,
                           inertia=args.inertia, local_mach_limit=args.local_mach_limit,
-                          power_model=args.power_model, phase_surrogate=args.phase_surrogate)
+                          power_model=args.power_model, phase_surrogate=args.phase_surrogate,
+                          lift_margin=args.lift_margin, bands=True)
     except om.AnalysisError as err:         # the API's option, as the flag that sets it here
         raise om.AnalysisError(str(err).replace(*DOMAIN_HINT)) from err
     record = {"mass_kg": args.mass, "aspect_ratio": args.aspect_ratio, "reduced_frequency": args.reduced_frequency,
@@ -208,6 +313,7 @@ def _size(args):
     record["out_of_training_domain"] = bool(res["out_of_domain"][0])
     record["newton_iterations"] = int(res["newton_iterations"])
     record["surrogate"] = describe(args.surrogate)
+    _size_bands(record, res, args.lift_margin)
     if power_missing:
         record["power_not_computed"] = power_missing
     elif power and args.power_model == "upper-bound":
@@ -221,6 +327,28 @@ def _size(args):
     return 0
 
 
+def _size_bands(record, res, given_margin):
+    """Add the lift margin and the bands (:mod:`marsflap.explore.uncertainty`) to a ``size`` record:
+    'bands' {JSON key: {low, high, plus_minus, relative, from, contributions, source}}, 'band_errors'
+    (data accuracy and ensemble spread per coefficient), 'band_method', 'lift_margin',
+    'lift_to_weight_at_surrogate_CL' (2<L>/W with the surrogate's <CL>, = the margin)."""
+    from .explore import uncertainty as u
+    sources = res["band_sources"][0]
+    bands = {}
+    names = {name: key for key, (name, _) in SIZE_KEYS.items()}
+    for name, band in res["bands"].items():
+        key = names.get(name, name)
+        if key in record:
+            bands[key] = u.band_record(record[key], band, sources)
+    bands["CL"] = u.coefficient_band(record["CL"], sources["CL"])
+    record["bands"] = {k: bands[k] for k in sorted(bands, key=lambda k: list(record).index(k))}
+    record["band_errors"] = sources
+    record["band_method"] = u.METHOD
+    M = float(res["lift_margin"][0])
+    record["lift_margin"] = {"M": M, "CL_factor": float(res["CL_factor"][0]), "given": given_margin}
+    record["lift_to_weight_at_surrogate_CL"] = record["lift_to_weight"] / float(res["CL_factor"][0])
+
+
 def format_table(record):
     """A readable two-column table of a ``size`` record."""
     rows = [("vehicle mass", f"{record['mass_kg'] * 1e3:.6g} g"),
@@ -228,16 +356,19 @@ def format_table(record):
             ("reduced frequency k (input)", f"{record['reduced_frequency']:g}"),
             ("reduced frequency pi f c/U_ref (actual)", f"{record['k_actual']:.4g}"),
             ("atmosphere", record["atmosphere"]),
-            ("Reynolds number Re", f"{record['Re']:.5g}"),
-            ("mean lift coefficient <CL>", f"{record['CL']:.4f} +- {record['CL_std']:.1e}"),
-            ("wing span R", f"{record['R_m'] * 100:.4g} cm"),
-            ("mean chord c", f"{record['c_m'] * 100:.4g} cm"),
-            ("wing area S (one wing)", f"{record['S_m2'] * 1e4:.4g} cm^2"),
-            ("flapping frequency f", f"{record['f_Hz']:.4g} Hz"),
-            ("flapping amplitude Phi", f"{record['Phi_deg']:.4g} deg"),
+            ("Reynolds number Re", f"{record['Re']:.5g}" + _band(record, "Re")),
+            ("mean lift coefficient <CL>", f"{record['CL']:.4f}" + _band(record, "CL")),
+            ("<CL> ensemble spread (network disagreement)", f"{record['CL_std']:.1e}"),
+            ("wing span R", f"{record['R_m'] * 100:.4g} cm" + _band(record, "R_m", 100, "cm")),
+            ("mean chord c", f"{record['c_m'] * 100:.4g} cm" + _band(record, "c_m", 100, "cm")),
+            ("wing area S (one wing)", f"{record['S_m2'] * 1e4:.4g} cm^2" + _band(record, "S_m2", 1e4, "cm^2")),
+            ("flapping frequency f", f"{record['f_Hz']:.4g} Hz" + _band(record, "f_Hz", 1, "Hz")),
+            ("flapping amplitude Phi", f"{record['Phi_deg']:.4g} deg" + _band(record, "Phi_deg", 1, "deg")),
             ("reference speed U_ref", f"{record['U_ref_m_s']:.4g} m/s"),
             ("tip speed U_tip", f"{record['U_tip_m_s']:.4g} m/s"),
             ("lift / weight", f"{record['lift_to_weight']:.6f}"),
+            *([("lift / weight at the surrogate's <CL>", f"{record['lift_to_weight_at_surrogate_CL']:.6f}")]
+              if record.get("lift_margin", {}).get("M", 1.0) != 1.0 else []),
             ("Newton iterations", f"{record['newton_iterations']}")]
     extra = {"P_inertial_W": ("inertial power (rigid)", "W"), "P_aero_W": ("aerodynamic power", "W"),
              "P_total_W": ("total power (rigid)", "W"), "P_specific_W_per_kg": ("specific power", "W/kg"),
@@ -247,7 +378,7 @@ def format_table(record):
         if key in record:
             if key == "flight_time_min" and "battery_fraction" in record:
                 label = f"{label} (battery fraction {record['battery_fraction']:g})"
-            rows.append((label, f"{record[key]:.4g} {unit}"))
+            rows.append((label, f"{record[key]:.4g} {unit}" + _band(record, key, 1, unit)))
     if record.get("power_not_computed"):
         rows.append(("power and flight time", "not computed: " + record["power_not_computed"]))
     if "local_mach_max" in record:
@@ -259,7 +390,7 @@ def format_table(record):
             rows.append(("power model", "eq. 16-18 per axis (phase-resolved moments: "
                                         f"{record['phase_surrogate']})"))
             rows.append(("total power, four positive parts summed (upper bound)",
-                         f"{record['P_total_upper_bound_W']:.4g} W"))
+                         f"{record['P_total_upper_bound_W']:.4g} W" + _band(record, "P_total_upper_bound_W", 1, "W")))
         elif "power_model" in record:
             rows.append(("power model", "upper bound: the four positive parts summed"))
     if record.get("local_mach_exceeded"):
@@ -267,11 +398,19 @@ def format_table(record):
                                 f"{record['local_mach_limit']:g} (--local-mach-limit): compressibility"))
     if record.get("out_of_training_domain"):
         rows.append(("WARNING", "outside the surrogate's training domain (extrapolated)"))
+    if "bands" in record:
+        rows += band_footer(record)
     rows.append(("<CL> model", record["surrogate"]))
     if "power_surrogate" in record:
         rows.append(("C_P model", record["power_surrogate"]))
     width = max(len(r[0]) for r in rows)
     return "\n".join(f"{label:<{width}}  {value}" for label, value in rows)
+
+
+def _band(record, key, scale=1.0, unit=""):
+    """The band text of ``record['bands'][key]`` (:func:`band_text`), '' where the record has none."""
+    band = (record.get("bands") or {}).get(key)
+    return band_text(band, scale, unit) if band else ""
 
 
 def _train(args):
@@ -377,6 +516,7 @@ def build_parser():
     size.add_argument("--local-mach-limit", type=float, default=0.3,
                       help="flag designs whose cycle-maximum Mach number over the wing exceeds this "
                            "(default 0.3, the incompressibility bound)")
+    size.add_argument("--lift-margin", type=parse_lift_margin, default=1.0, metavar="M|band", help=LIFT_MARGIN_HELP)
     size.add_argument("--json", action="store_true", help="print one JSON object")
     size.set_defaults(func=_size)
 
@@ -423,6 +563,8 @@ def build_parser():
     mission.add_argument("--optimise", action="store_true",
                          help="minimise the gross mass over AR in [2, 6] and k in [0.2, 0.6] (SLSQP from "
                               "the lightest point of a 3 x 3 grid; --aspect-ratio/--reduced-frequency ignored)")
+    mission.add_argument("--lift-margin", type=parse_lift_margin, default=1.0, metavar="M|band",
+                         help=LIFT_MARGIN_HELP)
     mission.add_argument("--json", action="store_true", help="print one JSON object")
     mission.set_defaults(func=_mission)
 
