@@ -38,6 +38,8 @@ import warnings
 
 import numpy as np
 
+from ..surrogate import registry
+
 #: the coefficients whose errors are propagated: name -> (error-factor input of the model, label)
 QUANTITIES = {"CL": ("CL_factor", "<CL>"), "CP_aero_flap": ("CP_aero_flap_factor", "C_P,flap"),
               "CP_aero_pitch": ("CP_aero_pitch_factor", "C_P,pitch")}
@@ -66,23 +68,16 @@ MISSION_BAND_OUTPUTS = {"gross_mass_kg": ("mass", "kg"), "battery_kg": ("m_batte
 
 def stated_accuracy(surrogate="default"):
     """{quantity: relative error} stated by the training data of model ``surrogate`` (a name or
-    directory): the ``combined_error`` of its mesh-corrected data, an rms relative error, from the
-    manifest of its <CL> network (``trained_on.source.mesh_correction.combined_error``, the value
-    :func:`marsflap.surrogate.registry.describe` prints).  0.0 for a quantity the data state nothing
-    for (and :func:`accuracy_stated` then says False)."""
-    from ..surrogate.registry import load_ensemble
-    m = load_ensemble(surrogate, "CL").manifest
-    errors = ((m.get("trained_on") or {}).get("source") or {}).get("mesh_correction") or {}
-    errors = errors.get("combined_error") or {}
+    directory): :func:`marsflap.surrogate.registry.stated_accuracy` (the ``combined_error`` of its
+    mesh-corrected data, an rms relative error, the value ``describe`` prints).  0.0 for a quantity the
+    data state nothing for (and :func:`accuracy_stated` then says False)."""
+    errors = registry.stated_accuracy(surrogate)
     return {q: float(errors.get(q, 0.0)) for q in QUANTITIES}
 
 
 def accuracy_stated(surrogate="default"):
     """{quantity: bool}: whether the data of model ``surrogate`` state an accuracy for it."""
-    from ..surrogate.registry import load_ensemble
-    m = load_ensemble(surrogate, "CL").manifest
-    errors = ((((m.get("trained_on") or {}).get("source") or {}).get("mesh_correction") or {})
-              .get("combined_error") or {})
+    errors = registry.stated_accuracy(surrogate)
     return {q: q in errors for q in QUANTITIES}
 
 

@@ -179,6 +179,14 @@ def validation_text(record):
             f"<CL> {points} ({record['record']})")
 
 
+def stated_accuracy(name="default"):
+    """{quantity: relative error} the training data of model ``name`` state: the combined error (an rms
+    relative error against marsflap's finer meshes, campaign.mesh_correction) of mesh-corrected data,
+    from the manifest of its <CL> network; {} where the data state none."""
+    source = (load_ensemble(name, "CL").manifest.get("trained_on") or {}).get("source") or {}
+    return {q: float(e) for q, e in ((source.get("mesh_correction") or {}).get("combined_error") or {}).items()}
+
+
 def describe(name="default"):
     """A one-line label of the model's provenance (fidelity included, the measured accuracy of its
     data where :data:`KNOWN_ACCURACY` or its mesh correction has it, and for NS data the set-up's
@@ -187,7 +195,7 @@ def describe(name="default"):
     m = ens.manifest
     dataset = m["trained_on"]["dataset"]
     accuracy = KNOWN_ACCURACY.get(dataset)
-    corrected = ((m["trained_on"].get("source") or {}).get("mesh_correction") or {}).get("combined_error")
+    corrected = stated_accuracy(name)
     if corrected:       # the corrected data carry their own measured error (campaign.mesh_correction)
         accuracy = ("precision (against marsflap's own finer meshes): mesh-corrected medium data, "
                     "combined error (leave-one-out and target uncertainty) " + ", ".join(f"{q} {100 * e:.1f} %" for q, e in corrected.items()))
