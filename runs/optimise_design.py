@@ -2,7 +2,7 @@
 optimisation for later work), checked against a brute-force grid of the same model.
 
 (a) minimise the mean specific power <P*> (eq. 19) over AR and k (and, with --free-mach, the tip
-    Mach number M_max of eq. 8);
+    Mach number M_max of eq. 8, in [0.02, 0.1]: the paper's limit as its upper bound);
 (b) maximise the flight time (eq. 21) for a required payload over AR, k and the battery fraction mu
     (and M_max with --free-mach);
 subject to Re <= 10 000 (insect regime, section 3.1), Phi <= 90 deg, the surrogates' training
@@ -29,21 +29,23 @@ os.environ.setdefault("OPENMDAO_REPORTS", "0")
 import numpy as np  # noqa: E402
 
 from marsflap.cli import parse_mass  # noqa: E402
-from marsflap.explore.optimise import (RE_MAX_DEFAULT, brute_force, build_design_problem,  # noqa: E402
+from marsflap.explore.optimise import (MACH_LIMIT_DEFAULT, MACH_MIN_DEFAULT, RE_MAX_DEFAULT,  # noqa: E402
+                                       brute_force, build_design_problem,
                                        compare_with_grid, finite_difference_check, non_dominated,
                                        pareto_front, run_design)
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # runs/_common.py: run-script tooling
 from _common import machine_info, output_dir, write_csv, write_json  # noqa: E402
 from marsflap.physics.power import BATTERY_SPECIFIC_ENERGY_DEFAULT, flight_time  # noqa: E402
 
-MACH_LEVELS_FREE = (0.05, 0.075, 0.1, 0.15, 0.2)
+#: the free tip Mach number's bounds; the grid takes the lowest feasible M in them at each (AR, k)
+MACH_BOUNDS_FREE = (MACH_MIN_DEFAULT, MACH_LIMIT_DEFAULT)
 
 
 def parse_args(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--mass", type=parse_mass, default=1.0, help="vehicle mass with units (default 1kg)")
     p.add_argument("--payload-fraction", type=float, default=0.3, help="required payload / m for (b), in [0, 1)")
-    p.add_argument("--free-mach", action="store_true", help="also choose M_max in [0.05, 0.2]")
+    p.add_argument("--free-mach", action="store_true", help="also choose M_max in [0.02, 0.1]")
     p.add_argument("--max-local-mach", type=float, default=None,
                    help="constrain the cycle-maximum Mach number over the wing (flap + pitch) to at most this")
     p.add_argument("--inertia", choices=("paper", "rigid-body"), default="paper",
@@ -118,7 +120,7 @@ def main(argv=None):
     out = output_dir("optimise_design", a.out)
     m = a.mass
     drivers = ("SLSQP", "IPOPT") if a.driver == "both" else (a.driver,)
-    mach_levels = MACH_LEVELS_FREE if a.free_mach else (0.1,)
+    mach_levels = MACH_BOUNDS_FREE if a.free_mach else (0.1,)
     summary = {"mass_kg": m, "free_mach": a.free_mach, "payload_fraction_required": a.payload_fraction,
                "re_max": RE_MAX_DEFAULT, "phi_max_deg": 90.0, "grid_levels": a.grid,
                "mach_levels_grid": list(mach_levels), "max_local_mach": a.max_local_mach, "inertia": a.inertia,
@@ -127,8 +129,8 @@ def main(argv=None):
     all_agree = True
     grids = {}
     for objective, payload in (("specific_power", None), ("flight_time", a.payload_fraction * m)):
-        best, grid, grid_s = brute_force(m, objective, payload, n_ar=a.grid, n_k=a.grid, mach_levels=mach_levels,
-                                         **extra)
+        best, grid, grid_s = brute_force(m, objective, payload, n_ar=a.grid, n_k=a.grid,
+                                         **({"mach_bounds": MACH_BOUNDS_FREE} if a.free_mach else {}), **extra)
         grids[objective] = (best, grid)
         entry = {"grid_best": {k: v for k, v in best.items()}, "grid_wall_s": grid_s, "grid_points": len(grid["Re"]),
                  "optima": {}}

@@ -98,7 +98,8 @@ def test_pareto_front_free_mach_restarts_from_bounds():
     assert front[1]["flight_time_min"] < front[0]["flight_time_min"]
     # same vehicle power along the front: AR, k, M_max do not depend on the payload
     assert abs(front[1]["aspect_ratio"] - front[0]["aspect_ratio"]) < 1e-3
-    assert front[1]["mach_max"] == pytest.approx(0.05, abs=1e-9)
+    from marsflap.explore.optimise import MACH_MIN_DEFAULT
+    assert front[1]["mach_max"] == pytest.approx(MACH_MIN_DEFAULT, abs=1e-9)   # the free M_max's lower bound
 
 
 def test_ipopt_driver_is_an_openmdao_plugin():

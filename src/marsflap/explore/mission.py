@@ -57,7 +57,8 @@ def mission_report(prob, i=0):
     for key, (name, _) in BUDGET_ROWS.items():
         rec[f"{key}_kg"] = g(name, "kg")
     rec["closure"] = g("mass_required", "kg") / m - 1.0
-    rec.update(aspect_ratio=g("aspect_ratio"), reduced_frequency=g("reduced_frequency"),
+    rec.update(aspect_ratio=g("aspect_ratio"), reduced_frequency=g("reduced_frequency"), mach_max=g("mach_max"),
+               local_mach_max=g("local_mach_max"),
                eta_flap=g("eta_flap"), eta_pitch=g("eta_pitch"),
                flight_time_min=g("flight_time_required", "min"), f_Hz=g("f", "Hz"), R_m=g("R", "m"),
                Phi_deg=g("Phi", "deg"), Re=g("Re"), P_shaft_W=g("P_shaft", "W"), P_electric_W=g("P_electric", "W"),
@@ -111,42 +112,104 @@ K_BOUNDS = (0.2, 0.6)
 
 
 def minimise_gross_mass(payload, flight_time, eta=_D["eta"], actuator=_D["actuator"], start=None,
-                        options=None, tol=1e-8, maxiter=50, **inputs):
+                        options=None, tol=1e-8, maxiter=50, free_mach=False, mach_max=0.1, max_span=None,
+                        frequency_range=None, max_local_mach=None, driver=None, **inputs):
     """Minimum gross mass over AR in [2, 6] and k in [0.2, 0.6] (the paper's design space) for one
-    mission: ScipyOptimizeDriver SLSQP with analytic total derivatives through both Newton loops.
+    mission: ScipyOptimizeDriver SLSQP, or ``driver='IPOPT'`` (:class:`~marsflap.explore.ipopt_driver.
+    CasadiIpoptDriver`, which backs off from a design whose budget does not close, where SLSQP stops
+    with the error), with analytic total derivatives through both Newton loops.  ``driver`` None:
+    SLSQP with a fixed tip Mach number, IPOPT with a free one (a slower tip needs more torque, so the
+    lightest vehicle can lie next to designs that do not close).
 
-    ``start`` (AR, k); None: the lightest point of a 3 x 3 grid (:func:`gross_mass_grid`), which also
-    raises InfeasibleMissionError (the message of the grid's centre) when no grid point closes.
-    Returns a dict (aspect_ratio, reduced_frequency, gross_mass_kg, success, iterations, report)."""
+    ``free_mach``: the tip Mach number is a design variable in (MACH_MIN_DEFAULT, ``mach_max``), the
+    user's limit as its upper bound; else it is ``mach_max`` (the paper's equality).  Constraints
+    (:func:`marsflap.explore.optimise.design_constraints`): Re in the training domain, Phi <= 90 deg,
+    and where given the span R <= ``max_span`` (m), f within ``frequency_range`` (Hz), local Mach
+    number <= ``max_local_mach``.
+
+    ``start`` (AR, k) or (AR, k, M); None: the lightest point of a 3 x 3 grid (x 3 tip Mach numbers when
+    free; :func:`gross_mass_grid`) that meets the span and frequency limits, which also raises
+    InfeasibleMissionError (the message of the grid's centre) when no grid point closes.
+    Returns a dict (aspect_ratio, reduced_frequency, mach_max, gross_mass_kg, success, iterations,
+    binding (the active limits, :func:`marsflap.explore.optimise.active_limits`), report)."""
     from ..groups.mission_sizing import InfeasibleMissionError
+    from .optimise import MACH_MIN_DEFAULT, active_limits, add_constraints, design_constraints, training_domain
+    if free_mach and not MACH_MIN_DEFAULT < mach_max < 1.0:
+        raise ValueError(f"mach_max = {mach_max!r} (the tip Mach limit) must lie in ({MACH_MIN_DEFAULT:g}, 1)")
+    opts = dict(options or {})
+    dom = training_domain(opts.get("surrogate", "default"), opts.get("k_convention", "paper"))
+    cons = design_constraints(dom, re_max=dom["Re"][1], max_local_mach=max_local_mach, max_span=max_span,
+                              frequency_range=frequency_range)
+    machs = (tuple(np.geomspace(MACH_MIN_DEFAULT, mach_max, 3)[::-1]) if free_mach else (mach_max,))
     if start is None:
         ARs, ks = np.linspace(*AR_BOUNDS, 3), np.linspace(*K_BOUNDS, 3)
-        grid, messages = gross_mass_grid(payload, flight_time, ARs, ks, eta=eta, actuator=actuator,
-                                         options=options, **inputs)
-        if not np.any(np.isfinite(grid)):
-            raise InfeasibleMissionError(f"{messages[1, 1]} (and at every point of the AR x k grid "
-                                         f"{[float(a) for a in ARs]} x {[float(k) for k in ks]})")
-        i, j = np.unravel_index(np.nanargmin(grid), grid.shape)
-        start = (ARs[i], ks[j])
-    prob = mission_problem(1, actuator=actuator, **(options or {}))
+        best, centre = None, None
+        for M in machs:
+            grid, messages, rec = gross_mass_grid(payload, flight_time, ARs, ks, eta=eta, actuator=actuator,
+                                                  options=options, details=True, mach_max=M, **inputs)
+            centre = centre or messages[1, 1]
+            ok = np.isfinite(grid) & _within(rec, cons)
+            if np.any(ok):
+                i, j = np.unravel_index(np.argmin(np.where(ok, grid, np.inf)), grid.shape)
+                if best is None or grid[i, j] < best[0]:
+                    best = (grid[i, j], (ARs[i], ks[j], M))
+        if best is None:
+            levels = f" x M_max {[round(float(M), 4) for M in machs]}" if free_mach else ""
+            raise InfeasibleMissionError(f"{centre} (and at every point of the AR x k grid "
+                                         f"{[float(a) for a in ARs]} x {[float(k) for k in ks]}{levels}"
+                                         + (" that meets the span and frequency limits)" if len(cons) > 2 else ")"))
+        start = best[1]
+    start = tuple(start) + (() if len(start) == 3 else (mach_max,))
+    prob = mission_problem(1, actuator=actuator, **opts)
+    bounds = {"aspect_ratio": AR_BOUNDS, "reduced_frequency": K_BOUNDS}
     prob.model.add_design_var("aspect_ratio", lower=AR_BOUNDS[0], upper=AR_BOUNDS[1])
     prob.model.add_design_var("reduced_frequency", lower=K_BOUNDS[0], upper=K_BOUNDS[1])
+    if free_mach:
+        bounds["mach_max"] = (MACH_MIN_DEFAULT, mach_max)
+        prob.model.add_design_var("mach_max", lower=MACH_MIN_DEFAULT, upper=mach_max, ref=0.1)
+    add_constraints(prob.model, cons)
     prob.model.add_objective("mass", units="kg", scaler=1.0 / max(payload, 1e-3))
-    prob.driver = om.ScipyOptimizeDriver(optimizer="SLSQP", tol=tol, maxiter=maxiter, disp=False)
+    driver = driver or ("IPOPT" if free_mach else "SLSQP")
+    if driver == "SLSQP":
+        prob.driver = om.ScipyOptimizeDriver(optimizer="SLSQP", tol=tol, maxiter=maxiter, disp=False)
+    elif driver == "IPOPT":
+        from .ipopt_driver import CasadiIpoptDriver
+        prob.driver = CasadiIpoptDriver(tol=tol, maxiter=maxiter)
+    else:
+        raise ValueError(f"driver = {driver!r} is unknown; allowed: 'SLSQP', 'IPOPT'")
     prob.setup()
-    set_mission(prob, payload, flight_time, start[0], start[1], eta, **inputs)
+    set_mission(prob, payload, flight_time, start[0], start[1], eta, mach_max=start[2], **inputs)
     result = prob.run_driver()
     success = bool(result.success) if hasattr(result, "success") else not result
     rec = mission_report(prob)
+    binding = active_limits(prob, bounds, cons)
+    rec["binding"] = binding
     return {"aspect_ratio": rec["aspect_ratio"], "reduced_frequency": rec["reduced_frequency"],
-            "gross_mass_kg": rec["gross_mass_kg"], "success": success,
-            "iterations": int(prob.driver.iter_count), "report": rec}
+            "mach_max": rec["mach_max"], "gross_mass_kg": rec["gross_mass_kg"], "success": success,
+            "iterations": int(prob.driver.iter_count), "binding": binding, "driver": driver,
+            "constraints": {k: {"lower": lo, "upper": hi, "units": u} for k, (lo, hi, u) in cons.items()},
+            "report": rec}
+
+
+def _within(rec, cons):
+    """Mask of grid points that meet the span, frequency and local-Mach limits of ``cons`` (the start of
+    :func:`minimise_gross_mass`; Re and Phi are left to the optimiser)."""
+    ok = np.ones_like(rec["R_m"], dtype=bool)
+    for name, key in (("R", "R_m"), ("f", "f_Hz"), ("local_mach_max", "local_mach_max")):
+        if name in cons:
+            lo, hi, _ = cons[name]
+            v = rec[key]
+            ok &= np.where(np.isfinite(v), (v >= (lo if lo is not None else -np.inf))
+                           & (v <= (hi if hi is not None else np.inf)), False)
+    return ok
 
 
 def gross_mass_grid(payload, flight_time, aspect_ratios, reduced_frequencies, eta=0.0, actuator="bldc-gearbox",
-                    options=None, **inputs):
+                    options=None, details=False, **inputs):
     """Gross mass (kg; NaN where infeasible) over a grid AR x k, every feasible point closed by one
-    vectorised MissionSizing solve.  Returns (mass array (len(AR), len(k)), messages)."""
+    vectorised MissionSizing solve.  Returns (mass array (len(AR), len(k)), messages), with
+    ``details=True`` also {'R_m', 'f_Hz', 'local_mach_max': arrays of the grid's shape, NaN where
+    infeasible}."""
     AR, K = np.meshgrid(np.asarray(aspect_ratios, float), np.asarray(reduced_frequencies, float), indexing="ij")
     n = AR.size
     prob = mission_problem(n, actuator=actuator, **(options or {}))
@@ -165,6 +228,7 @@ def gross_mass_grid(payload, flight_time, aspect_ratios, reduced_frequencies, et
                                        max_mass=sub.options["scan_max_mass"], raise_errors=False)
     ok = np.isfinite(guess)
     out = np.full(n, np.nan)
+    extra = {k: np.full(n, np.nan) for k in ("R_m", "f_Hz", "local_mach_max")}
     if np.any(ok):
         sel = {k: v[ok] for k, v in values.items()}
         p2 = mission_problem(int(ok.sum()), actuator=actuator, **(options or {}))
@@ -172,7 +236,11 @@ def gross_mass_grid(payload, flight_time, aspect_ratios, reduced_frequencies, et
         set_inputs(p2, sel)
         p2.run_model()
         out[ok] = p2.get_val("mass", units="kg")
-    return out.reshape(AR.shape), np.array(messages, dtype=object).reshape(AR.shape)
+        extra["R_m"][ok] = p2.get_val("R", units="m")
+        extra["f_Hz"][ok] = p2.get_val("f", units="Hz")
+        extra["local_mach_max"][ok] = p2.get_val("local_mach_max")
+    res = out.reshape(AR.shape), np.array(messages, dtype=object).reshape(AR.shape)
+    return res + ({k: v.reshape(AR.shape) for k, v in extra.items()},) if details else res
 
 
 def actuator_doe(payload, flight_time, eta=0.0, classes=None, options=None, **inputs):
@@ -236,3 +304,49 @@ def feasibility_map(payloads, flight_times, aspect_ratio=4.0, reduced_frequency=
             out[a, b] = np.nan if root is None else root
     sp["A"], sp["B"] = A, B
     return out, sp
+
+
+# ---- what would close a refused mission --------------------------------------------------------------
+#: the inputs :func:`closing_values` moves: name -> (direction that helps, search range, units)
+CLOSING_LEVERS = {"specific_power": ("up", (10.0, 1e5), "W/kg"), "torque_density": ("up", (0.1, 1e4), "N*m/kg"),
+                  "flight_time": ("down", (1.0, None), "s"), "payload": ("down", (1e-6, None), "kg")}
+
+
+def closing_values(payload, flight_time, aspect_ratio=_D["aspect_ratio"], reduced_frequency=_D["reduced_frequency"],
+                   eta=_D["eta"], actuator=_D["actuator"], levers=tuple(CLOSING_LEVERS), steps=10, n_points=40,
+                   mach_max=0.1, **inputs):
+    """For a mission that does not close at one design (AR, k, M_max), the value of each input of
+    ``levers`` that would close it with the others as given: the least actuator specific power
+    (W/kg), the least torque density (N m/kg), the longest flight time (s), the heaviest payload (kg).
+    Each by bisection in log(value) (``steps`` halvings, a few per cent) on the open-loop map
+    (:func:`feasibility_map`).  Returns {lever: value, or None where even the end of its range does not
+    close}."""
+    cls = actuator_class(actuator)
+    base = {"specific_power": cls["specific_power"], "torque_density": cls["torque_density"], **inputs}
+    design = dict(aspect_ratio=aspect_ratio, reduced_frequency=reduced_frequency, eta=eta, actuator=actuator,
+                  n_points=n_points, mach_max=mach_max)
+
+    def closes(p, t, **over):
+        M, _ = feasibility_map([p], [t], **design, **{**base, **over})
+        return bool(np.isfinite(M[0, 0]))
+
+    out = {}
+    for name in levers:
+        direction, (lo, hi), _ = CLOSING_LEVERS[name]
+        if name == "flight_time":
+            lo, hi = lo, flight_time
+            test = lambda v: closes(payload, v)  # noqa: E731
+        elif name == "payload":
+            lo, hi = lo, payload
+            test = lambda v: closes(v, flight_time)  # noqa: E731
+        else:
+            test = lambda v, n=name: closes(payload, flight_time, **{n: v})  # noqa: E731
+        good, bad = (hi, lo) if direction == "up" else (lo, hi)
+        if not test(good):
+            out[name] = None
+            continue
+        for _ in range(steps):
+            mid = float(np.sqrt(good * bad))
+            good, bad = (mid, bad) if test(mid) else (good, mid)
+        out[name] = float(good)
+    return out

@@ -9,11 +9,21 @@ Problems (``build_design_problem``), both on a one-design HoverVehicle:
   maximise the hover flight time t_f = S_b mu m eps / <P> (eq. 21) with the payload (1 - mu) m at
   least ``payload`` (kg).  ``flexible=True`` uses the idealised flexible-wing power instead.
 
-Constraints: the insect regime Re <= ``re_max`` (10 000, section 3.1 of the paper), Phi <= 90 deg
-(eq. 13 with a stroke of at most 180 deg), optionally the cycle-maximum local Mach number over the
+Tip speed (``free_mach=True``): the paper applies its limit M_tip = 0.1 (eq. 8) as an equality.  At a
+fixed mass and AR, Re and <CL> do not depend on the tip speed (L = mu^2 Re^2 AR <CL> / (2 rho) from
+eq. 1, 10-12), only the wing size (c, R ~ 1/U_tip) and the frequency (f ~ U_tip^2) do, so a slower tip
+lowers the power; the limit then becomes the upper bound of the design variable ``mach_max`` in
+[``mach_bounds`` low (:data:`MACH_MIN_DEFAULT`), ``mach_max``] and what stops the slowing down is a
+constraint the designer states: the span ``max_span`` (packaging), a ``frequency_range`` (actuator).
+
+Constraints: the insect regime Re <= ``re_max`` (10 000, section 3.1 of the paper), Phi <= ``phi_max_deg``
+(90 deg: eq. 13 with a stroke of at most 180 deg), optionally the cycle-maximum local Mach number over the
 wing (flap and pitch velocity, ``local_mach_max`` of the vehicle) <= ``max_local_mach`` (eq. 8 bounds
-only the tip's flap speed), and the surrogates' training domain (AR and k bounds of
-the design variables, Re within the domain's Re range).  The driver is OpenMDAO's
+only the tip's flap speed), the wing span R <= ``max_span`` (m), the flapping frequency f within
+``frequency_range`` (Hz), and the surrogates' training domain (AR and k bounds of
+the design variables, Re within the domain's Re range).  :func:`active_constraints` (in every
+:func:`run_design` result as ``binding``) names the constraints and bounds active at the optimum,
+within :data:`ACTIVE_RTOL`.  The driver is OpenMDAO's
 ScipyOptimizeDriver (SLSQP) with the analytic total derivatives through the Newton-solved sizing
 (OpenMDAO's adjoint/direct solve; no finite differences), or ``driver='IPOPT'``, IPOPT through
 casadi (:class:`marsflap.explore.ipopt_driver.CasadiIpoptDriver`).
@@ -38,7 +48,14 @@ OBJECTIVES = ("specific_power", "flight_time")
 #: insect-regime upper limit of Re (Pohly et al. 2021, section 3.1: insects fly below ~10^4)
 RE_MAX_DEFAULT = 1.0e4
 PHI_MAX_DEG_DEFAULT = 90.0
-MACH_BOUNDS_DEFAULT = (0.05, 0.2)
+#: the paper's tip Mach limit (eq. 8): its equality, and the default upper bound of a free tip Mach number
+MACH_LIMIT_DEFAULT = 0.1
+#: lower bound of a free tip Mach number (a numerical floor, no physical limit: with no span or frequency
+#: limit the power keeps falling with the tip speed and the optimum sits here, reported as binding)
+MACH_MIN_DEFAULT = 0.02
+#: a constraint or bound counts as active (binding) within this fraction of its limit (of the range for
+#: a design variable's bounds)
+ACTIVE_RTOL = 1e-4
 
 
 def training_domain(surrogate="default", k_convention="paper"):
@@ -50,6 +67,31 @@ def _check_max_local_mach(max_local_mach):
     if max_local_mach is not None and not (np.isfinite(max_local_mach) and 0.0 < max_local_mach < 1.0):
         raise ValueError(f"max_local_mach = {max_local_mach!r} must be a finite number in (0, 1), or None for "
                          "no constraint")
+
+
+def _check_span_frequency(max_span, frequency_range):
+    if max_span is not None and not (np.isfinite(max_span) and max_span > 0):
+        raise ValueError(f"max_span = {max_span!r} m must be a positive finite length, or None for no limit")
+    if frequency_range is not None:
+        try:
+            lo, hi = frequency_range
+        except (TypeError, ValueError):
+            raise ValueError(f"frequency_range = {frequency_range!r} must be (low, high) in Hz, either None") from None
+        ok = all(v is None or (np.isfinite(v) and v > 0) for v in (lo, hi))
+        if not ok or (lo is not None and hi is not None and not lo < hi) or (lo is None and hi is None):
+            raise ValueError(f"frequency_range = {frequency_range!r} Hz must be (low, high) with 0 < low < high "
+                             "(one of them None for a one-sided limit)")
+
+
+def mach_design_bounds(mach_max=MACH_LIMIT_DEFAULT, mach_bounds=None):
+    """The bounds of a free tip Mach number: ``mach_bounds`` if given, else
+    (:data:`MACH_MIN_DEFAULT`, ``mach_max``), the user's limit as the upper bound."""
+    if mach_bounds is None:
+        if not (np.isfinite(mach_max) and MACH_MIN_DEFAULT < mach_max < 1.0):
+            raise ValueError(f"mach_max = {mach_max!r} (the tip Mach limit) must lie in ({MACH_MIN_DEFAULT:g}, 1): "
+                             f"a free tip Mach number ranges from {MACH_MIN_DEFAULT:g} up to it")
+        return (MACH_MIN_DEFAULT, float(mach_max))
+    return tuple(float(v) for v in mach_bounds)
 
 
 def _check(mass, objective, payload, re_max, phi_max_deg, mach_bounds):
@@ -70,12 +112,38 @@ def _check(mass, objective, payload, re_max, phi_max_deg, mach_bounds):
         raise ValueError(f"mach_bounds = {mach_bounds!r} must satisfy 0 < low < high < 1")
 
 
+def design_constraints(domain, re_max=RE_MAX_DEFAULT, phi_max_deg=PHI_MAX_DEG_DEFAULT, max_local_mach=None,
+                       max_span=None, frequency_range=None):
+    """The designer's constraints {output: (low or None, high or None, units)}: Re within the training
+    ``domain`` and <= ``re_max`` (one two-sided constraint), Phi <= ``phi_max_deg``, and where given
+    local_mach_max <= ``max_local_mach``, R <= ``max_span`` (m), f within ``frequency_range`` (Hz)."""
+    _check_max_local_mach(max_local_mach)
+    _check_span_frequency(max_span, frequency_range)
+    cons = {"Re": (domain["Re"][0], min(re_max, domain["Re"][1]), None), "Phi": (None, phi_max_deg, "deg")}
+    if max_local_mach is not None:
+        cons["local_mach_max"] = (None, float(max_local_mach), None)
+    if max_span is not None:
+        cons["R"] = (None, float(max_span), "m")
+    if frequency_range is not None:
+        cons["f"] = tuple(None if v is None else float(v) for v in frequency_range) + ("Hz",)
+    return cons
+
+
+def add_constraints(model, constraints):
+    """Add each of ``constraints`` ({output: (low, high, units)}) to ``model``, scaled by its limit."""
+    for key, (lo, hi, units) in constraints.items():
+        ref = max(abs(v) for v in (lo, hi) if v is not None)
+        model.add_constraint(key, lower=lo, upper=hi, units=units, ref=ref)
+
+
 @dataclasses.dataclass
 class DesignProblem:
     """A set-up design Problem (``problem``; run it with :func:`run_design`) and the settings it was
     built with: the vehicle ``mass`` (kg), ``objective``, ``payload`` (kg or None), ``flexible``,
-    ``free_mach``, ``re_max``, ``phi_max_deg``, ``max_local_mach`` (None: no constraint) and the
-    ``bounds`` {design variable: (low, high)} that :func:`run_design` restarts inside."""
+    ``free_mach``, ``re_max``, ``phi_max_deg``, ``max_local_mach`` (None: no constraint), the
+    ``bounds`` {design variable: (low, high)} that :func:`run_design` restarts inside, and the
+    ``constraints`` {output: (low or None, high or None, units)} as added to the model (what
+    :func:`active_constraints` checks)."""
 
     problem: om.Problem
     mass: float
@@ -87,22 +155,36 @@ class DesignProblem:
     phi_max_deg: float
     bounds: dict
     max_local_mach: float | None
+    constraints: dict = dataclasses.field(default_factory=dict)
+    max_span: float | None = None
+    frequency_range: tuple | None = None
 
 
 def build_design_problem(mass, objective="specific_power", payload=None, free_mach=False, flexible=False,
-                         re_max=RE_MAX_DEFAULT, phi_max_deg=PHI_MAX_DEG_DEFAULT, mach_bounds=MACH_BOUNDS_DEFAULT,
-                         mach_max=0.1, driver="SLSQP", x0=None, surrogate="default", tol=1e-9, maxiter=100,
-                         k_convention="paper", name=None, max_local_mach=None, inertia="paper"):
+                         re_max=RE_MAX_DEFAULT, phi_max_deg=PHI_MAX_DEG_DEFAULT, mach_bounds=None,
+                         mach_max=MACH_LIMIT_DEFAULT, driver="SLSQP", x0=None, surrogate="default", tol=1e-9,
+                         maxiter=100, k_convention="paper", name=None, max_local_mach=None, inertia="paper",
+                         max_span=None, frequency_range=None):
     """A :class:`DesignProblem`: the set-up Problem that sizes the vehicle of ``mass`` (kg) for the
     objective, and its settings; run it with :func:`run_design` (or ``.problem.run_driver()``).
 
+    ``mach_max``: the tip Mach number (eq. 8) of a fixed-Mach problem (the paper's equality), or with
+    ``free_mach=True`` the upper bound of the design variable ``mach_max``, whose bounds are
+    ``mach_bounds`` (default (:data:`MACH_MIN_DEFAULT`, ``mach_max``)).
     ``x0``: starting point {'aspect_ratio', 'reduced_frequency', 'mach_max', 'battery_fraction'}
     (default: the middle of the box, M_max = ``mach_max``, mu halfway to its limit).
-    ``max_local_mach``: upper bound on ``local_mach_max`` (None: no constraint).  ``inertia``: the
-    inertial power model of the vehicle ('paper' or 'rigid-body').
+    ``max_local_mach``: upper bound on ``local_mach_max`` (None: no constraint); ``max_span``: upper
+    bound on the wing span R (m, one wing root to tip; None: none); ``frequency_range``: (low, high)
+    bounds on the flapping frequency f (Hz; either None).  ``inertia``: the inertial power model of the
+    vehicle ('paper' or 'rigid-body').
     """
+    if free_mach:
+        mach_bounds = mach_design_bounds(mach_max, mach_bounds)
+    else:
+        mach_bounds = mach_bounds or (MACH_MIN_DEFAULT, MACH_LIMIT_DEFAULT)
     _check(mass, objective, payload, re_max, phi_max_deg, mach_bounds)
     _check_max_local_mach(max_local_mach)
+    _check_span_frequency(max_span, frequency_range)
     dom = training_domain(surrogate, k_convention)
     prob = vehicle_problem(1, model="vehicle", domain_check="ignore", surrogate=surrogate,
                            k_convention=k_convention, name=name, inertia=inertia)
@@ -112,16 +194,14 @@ def build_design_problem(mass, objective="specific_power", payload=None, free_ma
                      ref=0.4)
     if free_mach:
         m.add_design_var("mach_max", lower=mach_bounds[0], upper=mach_bounds[1], ref=0.1)
-    # Re: insect regime and training domain in one two-sided constraint
-    m.add_constraint("Re", lower=dom["Re"][0], upper=min(re_max, dom["Re"][1]), ref=1e4)
-    m.add_constraint("Phi", upper=phi_max_deg, units="deg", ref=90.0)
-    if max_local_mach is not None:
-        m.add_constraint("local_mach_max", upper=max_local_mach, ref=0.1)
+    cons = design_constraints(dom, re_max, phi_max_deg, max_local_mach, max_span, frequency_range)
+    add_constraints(m, cons)
     if objective == "specific_power":
         m.add_objective("P_flexible_specific" if flexible else "P_specific", ref=100.0)
     else:
         m.add_design_var("battery_fraction", lower=0.0, upper=1.0, ref=1.0)
         m.add_constraint("payload", lower=payload, units="kg", ref=max(mass, 1e-12))
+        cons["payload"] = (payload, None, "kg")
         m.add_objective("flight_time_flexible" if flexible else "flight_time", units="min", ref=-10.0)
     if driver == "SLSQP":
         prob.driver = om.ScipyOptimizeDriver(optimizer="SLSQP", tol=tol, maxiter=maxiter, disp=False)
@@ -135,7 +215,7 @@ def build_design_problem(mass, objective="specific_power", payload=None, free_ma
     x0 = dict(x0 or {})
     prob.set_val("aspect_ratio", x0.get("aspect_ratio", 0.5 * sum(dom["aspect_ratio"])))
     prob.set_val("reduced_frequency", x0.get("reduced_frequency", 0.5 * sum(dom["reduced_frequency"])))
-    prob.set_val("mach_max", x0.get("mach_max", mach_max))
+    prob.set_val("mach_max", x0.get("mach_max", mach_max))    # a free M_max starts at its limit
     if objective == "flight_time":
         prob.set_val("battery_fraction", x0.get("battery_fraction", 0.5 * (1.0 - payload / mass)))
     bounds = {"aspect_ratio": dom["aspect_ratio"], "reduced_frequency": dom["reduced_frequency"]}
@@ -145,7 +225,8 @@ def build_design_problem(mass, objective="specific_power", payload=None, free_ma
         bounds["battery_fraction"] = (0.0, 1.0)
     return DesignProblem(problem=prob, mass=mass, objective=objective, payload=payload, flexible=flexible,
                          free_mach=free_mach, re_max=re_max, phi_max_deg=phi_max_deg, bounds=bounds,
-                         max_local_mach=max_local_mach)
+                         max_local_mach=max_local_mach, constraints=cons, max_span=max_span,
+                         frequency_range=None if frequency_range is None else tuple(frequency_range))
 
 
 def _value(prob, name, units=None):
@@ -176,6 +257,67 @@ def design_summary(prob):
     return out
 
 
+#: what an active constraint or bound means: (name, side) -> description
+LIMIT_LABELS = {
+    ("mach_max", "upper"): "tip Mach number at its limit (eq. 8)",
+    ("mach_max", "lower"): "tip Mach number at its lower bound (no span or frequency limit stops it)",
+    ("R", "upper"): "wing span R at its limit (packaging)",
+    ("f", "lower"): "flapping frequency at its lower limit",
+    ("f", "upper"): "flapping frequency at its upper limit",
+    ("Phi", "upper"): "stroke amplitude Phi at its limit",
+    ("local_mach_max", "upper"): "cycle-maximum local Mach number over the wing at its limit",
+    ("Re", "upper"): "Re at its upper limit (insect regime / training domain)",
+    ("Re", "lower"): "Re at the training domain's lower end",
+    ("aspect_ratio", "lower"): "AR at the training domain's lower end",
+    ("aspect_ratio", "upper"): "AR at the training domain's upper end",
+    ("reduced_frequency", "lower"): "k at the training domain's lower end",
+    ("reduced_frequency", "upper"): "k at the training domain's upper end",
+    ("battery_fraction", "upper"): "battery fraction at 1",
+    ("battery_fraction", "lower"): "battery fraction at 0",
+    ("payload", "lower"): "payload at its requirement",
+}
+
+
+def active_constraints(design, rtol=ACTIVE_RTOL):
+    """The constraints and design-variable bounds active (binding) at the current point of a
+    :class:`DesignProblem` (:func:`active_limits` of its bounds and constraints)."""
+    return active_limits(design.problem, design.bounds, design.constraints, rtol)
+
+
+def active_limits(prob, bounds, constraints, rtol=ACTIVE_RTOL):
+    """The constraints and design-variable bounds active (binding) at the current point of ``prob``: a
+    constraint ({output: (low or None, high or None, units)}) whose value lies within ``rtol`` x |limit|
+    of a limit, a design variable ({name: (low, high)}) within ``rtol`` x (its range) of a bound.
+    Returns a list of dicts {name, kind ('constraint' or 'bound'), side ('lower' or 'upper'), value,
+    limit, units, description}."""
+    out = []
+
+    def add(name, kind, side, value, limit, units):
+        out.append({"name": name, "kind": kind, "side": side, "value": value, "limit": float(limit),
+                    "units": units, "description": LIMIT_LABELS.get((name, side), f"{name} at its {side} limit")})
+
+    for name, (lo, hi) in bounds.items():
+        x = _value(prob, name)
+        tol = rtol * (hi - lo)
+        for side, b in (("lower", lo), ("upper", hi)):
+            if abs(x - b) <= tol:
+                add(name, "bound", side, x, b, None)
+    for name, (lo, hi, units) in constraints.items():
+        x = _value(prob, name, units)
+        for side, b in (("lower", lo), ("upper", hi)):
+            if b is not None and abs(x - b) <= rtol * max(abs(b), 1e-300):
+                add(name, "constraint", side, x, b, units)
+    return out
+
+
+def format_binding(binding):
+    """One line per active limit of :func:`active_constraints` (for tables), or 'none (interior optimum)'."""
+    if not binding:
+        return "none (interior optimum)"
+    return "; ".join(f"{b['description']}: {b['name']} = {b['value']:.6g}{' ' + b['units'] if b['units'] else ''}"
+                     for b in binding)
+
+
 def run_design(design, restarts=1):
     """Run the driver of a :class:`DesignProblem`; returns the design summary plus success, wall_s, iterations,
     objective evaluations and gradient evaluations (analytic totals), summed over the attempts.
@@ -183,7 +325,7 @@ def run_design(design, restarts=1):
     A run that ends unsuccessfully (seen: SLSQP's "positive directional derivative for linesearch" when
     started with k and M_max exactly on their lower bounds) is restarted from where it stopped, moved 1 %
     of each variable's range inside its bounds, up to ``restarts`` times; ``attempts`` says how many
-    runs it took."""
+    runs it took.  ``binding``: the active constraints and bounds (:func:`active_constraints`)."""
     prob = design.problem
     t0 = time.perf_counter()
     evals = derivs = iters = 0
@@ -197,6 +339,9 @@ def run_design(design, restarts=1):
         _nudge_inside(design)
     wall = time.perf_counter() - t0
     out = design_summary(prob)
+    out["binding"] = active_constraints(design)
+    out["constraints"] = {k: {"lower": lo, "upper": hi, "units": u} for k, (lo, hi, u) in design.constraints.items()}
+    out["design_variable_bounds"] = {k: list(v) for k, v in design.bounds.items()}
     out.update(success=bool(result.success), wall_s=wall, iterations=iters, attempts=attempt,
                model_evals=evals, deriv_evals=derivs,
                driver=type(prob.driver).__name__, message=str(getattr(prob.driver, "fail_msg", "") or ""))
@@ -210,48 +355,102 @@ def objective_value(res, objective, flexible=False):
     return -res["flight_time_flexible_min" if flexible else "flight_time_min"]
 
 
+def lowest_feasible_mach(grid, mach_bounds, max_span=None, frequency_range=None, max_local_mach=None):
+    """The lowest tip Mach number in ``mach_bounds`` that meets the span, frequency and local-Mach limits
+    at each point of a solved grid (``mach_max``, ``R_m``, ``f_Hz``, ``local_mach_max``); where none
+    does, the upper bound (the point stays infeasible).
+
+    At a fixed mass, AR and k the lift balance fixes Re and <CL> whatever the tip speed (L = mu^2 Re^2
+    AR <CL> / (2 rho): U_ref cancels in eq. 1 with eq. 10-12) and Phi (eq. 13); the wing scales as
+    c, R ~ 1/M (eq. 10-11), the frequency as f ~ M^2 (eq. 14 with c ~ 1/M) and the local Mach number as
+    M, so each limit gives its Mach number in closed form.  Every power term rises with the tip speed
+    (aerodynamic ~ rho U_ref^3 S ~ M, inertial ~ f^3 R^2 ~ M^4), so the lowest feasible M is the best."""
+    M = np.asarray(grid["mach_max"], float)
+    lo, hi = (float(v) for v in mach_bounds)
+    need, cap = [np.full_like(M, lo)], [np.full_like(M, hi)]
+    if max_span is not None:
+        need.append(M * grid["R_m"] / max_span)
+    if frequency_range is not None:
+        f_lo, f_hi = frequency_range
+        if f_lo is not None:
+            need.append(M * np.sqrt(f_lo / grid["f_Hz"]))
+        if f_hi is not None:
+            cap.append(M * np.sqrt(f_hi / grid["f_Hz"]))
+    if max_local_mach is not None:
+        cap.append(M * max_local_mach / grid["local_mach_max"])
+    best, top = np.max(need, axis=0), np.min(cap, axis=0)
+    return np.where(best <= top * (1.0 + 1e-12), best, hi)
+
+
 def brute_force(mass, objective="specific_power", payload=None, n_ar=41, n_k=41, mach_levels=(0.1,),
                 flexible=False, re_max=RE_MAX_DEFAULT, phi_max_deg=PHI_MAX_DEG_DEFAULT, surrogate="default",
-                k_convention="paper", max_local_mach=None, inertia="paper"):
+                k_convention="paper", max_local_mach=None, inertia="paper", max_span=None, frequency_range=None,
+                mach_bounds=None):
     """Evaluate the same model on an AR x k (x M_max) grid in one vectorised solve.
+
+    ``mach_bounds`` (low, high) instead of ``mach_levels``: the tip Mach number of each (AR, k) point is
+    the lowest feasible one in the bounds (:func:`lowest_feasible_mach`; a second vectorised solve), the
+    exact best of a free M_max at that point, since the power rises with the tip speed.
 
     For ``'flight_time'`` the battery fraction is set to its best value, 1 - payload/m (t_f grows with
     mu, the power does not depend on it at a fixed vehicle mass).  Returns (best row, grid dict with a
-    ``feasible`` mask, wall_s).  ``max_local_mach`` (None: none) adds local_mach_max <= it to the
-    feasibility, as the constraint of :func:`build_design_problem` does.
+    ``feasible`` mask, wall_s).  ``max_local_mach``, ``max_span`` (m) and ``frequency_range`` (Hz)
+    (None: none) add their constraints to the feasibility, as in :func:`build_design_problem`.  The
+    best row's ``spacing`` has the grid spacing of AR, k and (several levels) M_max.
     """
     _check_max_local_mach(max_local_mach)
-    _check(mass, objective, payload, re_max, phi_max_deg, (min(mach_levels), max(mach_levels) + 1e-9)
-           if len(mach_levels) > 1 else (0.5 * mach_levels[0], min(0.99, 1.5 * mach_levels[0])))
+    _check_span_frequency(max_span, frequency_range)
+    if mach_bounds is not None:
+        _check(mass, objective, payload, re_max, phi_max_deg, tuple(mach_bounds))
+    else:
+        _check(mass, objective, payload, re_max, phi_max_deg, (min(mach_levels), max(mach_levels) + 1e-9)
+               if len(mach_levels) > 1 else (0.5 * mach_levels[0], min(0.99, 1.5 * mach_levels[0])))
     dom = training_domain(surrogate, k_convention)
     ars = np.linspace(*dom["aspect_ratio"], n_ar)
     ks = np.linspace(*dom["reduced_frequency"], n_k)
-    pts = np.array(list(itertools.product(ars, ks, mach_levels)))
+    levels = (max(mach_bounds),) if mach_bounds is not None else tuple(mach_levels)
+    pts = np.array(list(itertools.product(ars, ks, levels)))
     n = len(pts)
     mu = 0.5 if objective == "specific_power" else 1.0 - payload / mass
     prob = vehicle_problem(n, model="vehicle", domain_check="ignore", surrogate=surrogate, k_convention=k_convention,
                            inertia=inertia)
     t0 = time.perf_counter()
     prob.setup()
-    set_inputs(prob, {"mass": np.full(n, mass), "aspect_ratio": pts[:, 0], "reduced_frequency": pts[:, 1],
-                      "mach_max": pts[:, 2], "battery_fraction": np.full(n, mu)})
-    prob.run_model()
+
+    def solve(mach):
+        set_inputs(prob, {"mass": np.full(n, mass), "aspect_ratio": pts[:, 0], "reduced_frequency": pts[:, 1],
+                          "mach_max": mach, "battery_fraction": np.full(n, mu)})
+        prob.run_model()
+        g = lambda k, u=None: np.real(prob.get_val(k, units=u) if u else prob.get_val(k)).copy()  # noqa: E731
+        return {"aspect_ratio": pts[:, 0], "reduced_frequency": pts[:, 1], "mach_max": np.array(mach, float),
+                "battery_fraction": np.full(n, mu), "Re": g("Re"), "CL": g("CL"), "Phi_deg": g("Phi", "deg"),
+                "R_m": g("R", "m"), "f_Hz": g("f", "Hz"), "P_total_W": g("P_total", "W"),
+                "P_specific_W_per_kg": g("P_specific", "W/kg"),
+                "P_flexible_specific_W_per_kg": g("P_flexible_specific", "W/kg"),
+                "flight_time_min": g("flight_time", "min"),
+                "flight_time_flexible_min": g("flight_time_flexible", "min"),
+                "payload_kg": g("payload", "kg"), "mass_kg": np.full(n, mass), "local_mach_max": g("local_mach_max")}
+
+    grid = solve(pts[:, 2])
+    if mach_bounds is not None:
+        grid = solve(lowest_feasible_mach(grid, mach_bounds, max_span, frequency_range, max_local_mach))
     wall = time.perf_counter() - t0
-    g = lambda k, u=None: np.real(prob.get_val(k, units=u) if u else prob.get_val(k)).copy()  # noqa: E731
-    grid = {"aspect_ratio": pts[:, 0], "reduced_frequency": pts[:, 1], "mach_max": pts[:, 2],
-            "battery_fraction": np.full(n, mu), "Re": g("Re"), "CL": g("CL"), "Phi_deg": g("Phi", "deg"),
-            "R_m": g("R", "m"), "f_Hz": g("f", "Hz"), "P_total_W": g("P_total", "W"),
-            "P_specific_W_per_kg": g("P_specific", "W/kg"),
-            "P_flexible_specific_W_per_kg": g("P_flexible_specific", "W/kg"),
-            "flight_time_min": g("flight_time", "min"), "flight_time_flexible_min": g("flight_time_flexible", "min"),
-            "payload_kg": g("payload", "kg"), "mass_kg": np.full(n, mass), "local_mach_max": g("local_mach_max")}
+    # limits met to the solver's tolerance (a design on its span limit by construction has R = limit)
+    slack = 1.0 + 1e-7
     feasible = ((grid["Re"] <= min(re_max, dom["Re"][1])) & (grid["Re"] >= dom["Re"][0])
                 & (grid["Phi_deg"] <= phi_max_deg))
     if max_local_mach is not None:
-        feasible &= grid["local_mach_max"] <= max_local_mach
+        feasible &= grid["local_mach_max"] <= max_local_mach * slack
+    if max_span is not None:
+        feasible &= grid["R_m"] <= max_span * slack
+    if frequency_range is not None:
+        lo, hi = frequency_range
+        feasible &= (grid["f_Hz"] * slack >= (lo or 0.0)) & (grid["f_Hz"] <= (hi or np.inf) * slack)
     grid["feasible"] = feasible
     if not feasible.any():
         lm = "" if max_local_mach is None else f", local_mach_max <= {max_local_mach:g}"
+        lm += "" if max_span is None else f", R <= {max_span:g} m"
+        lm += "" if frequency_range is None else f", f in {tuple(frequency_range)} Hz"
         raise ValueError(f"no feasible grid point for mass = {mass:g} kg (Re <= {re_max:g}, Phi <= {phi_max_deg:g} deg"
                          f"{lm})")
     obj = np.where(feasible, objective_value(grid, objective, flexible), np.inf)
@@ -259,18 +458,19 @@ def brute_force(mass, objective="specific_power", payload=None, n_ar=41, n_k=41,
     best = {k: (float(v[i]) if k != "feasible" else bool(v[i])) for k, v in grid.items()}
     best["index"] = i
     best["spacing"] = {"aspect_ratio": float(ars[1] - ars[0]) if n_ar > 1 else 0.0,
-                       "reduced_frequency": float(ks[1] - ks[0]) if n_k > 1 else 0.0}
+                       "reduced_frequency": float(ks[1] - ks[0]) if n_k > 1 else 0.0,
+                       "mach_max": float(np.max(np.diff(np.sort(levels)))) if len(levels) > 1 else 0.0}
     return best, grid, wall
 
 
 def compare_with_grid(opt, best, objective, flexible=False, cells=1.5):
     """Agreement of an optimum with the grid's best: the optimum is at least as good as the best grid
-    point (to 1e-6 relative) and within ``cells`` grid spacings of it in AR and k.  Returns a dict with
-    ``agree``."""
+    point (to 1e-6 relative) and within ``cells`` grid spacings of it in AR, k and (a grid with several
+    M_max levels) M_max.  Returns a dict with ``agree``."""
     fo, fg = objective_value(opt, objective, flexible), objective_value(best, objective, flexible)
     rel = (fo - fg) / abs(fg)
-    dist = {k: abs(opt[k] - best[k]) / best["spacing"][k] if best["spacing"][k] else 0.0
-            for k in ("aspect_ratio", "reduced_frequency")}
+    dist = {k: abs(opt[k] - best[k]) / best["spacing"][k] if best["spacing"].get(k) else 0.0
+            for k in ("aspect_ratio", "reduced_frequency", "mach_max")}
     agree = rel <= 1e-6 and all(d <= cells for d in dist.values())
     return {"objective_optimum": fo, "objective_grid": fg, "relative_difference": rel,
             "distance_in_grid_cells": dist, "agree": bool(agree)}
