@@ -57,6 +57,34 @@ def parse_time(text):
     return _parse_quantity(text, "flight time", _TIME_UNITS, ("s", "min"))
 
 
+_LENGTH_UNITS = {"mm": 1e-3, "cm": 1e-2, "m": 1.0}
+
+
+def parse_length(text):
+    """'30cm', '0.3 m', '250mm' -> m (a unit is required)."""
+    return _parse_quantity(text, "length", _LENGTH_UNITS, ("cm", "m"))
+
+
+_FREQUENCY_UNITS = {"hz": 1.0, "khz": 1e3}
+
+
+def parse_frequency(text):
+    """'5Hz', '0.05 kHz' -> Hz (a unit is required)."""
+    return _parse_quantity(text, "frequency", _FREQUENCY_UNITS, ("Hz", "kHz"))
+
+
+def _mach(name):
+    def parse(text):
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} {text!r} is not a number") from None
+        if not 0.0 < v < 1.0:
+            raise argparse.ArgumentTypeError(f"{name} = {text} is outside the allowed range (0, 1)")
+        return v
+    return parse
+
+
 def _fraction(name):
     def parse(text):
         try:
@@ -99,6 +127,7 @@ LIFT_MARGIN_HELP = ("size so that the lift at the surrogate's <CL> is M times th
 
 def _mission(args):
     from .explore.mission import format_budget, minimise_gross_mass, mission_report, solve_mission
+    from .groups.mission_sizing import InfeasibleMissionError
     from .physics.mass_budget import actuator_class
     from .surrogate.registry import describe
     actuator_class(args.actuator)
@@ -116,17 +145,29 @@ def _mission(args):
     margin_rec = None
     if margin != 1.0:
         margin_rec, inputs["CL_factor"] = _mission_lift_margin(args, dict(inputs), margin)
+    freq = None if args.min_frequency is None and args.max_frequency is None else (args.min_frequency,
+                                                                                   args.max_frequency)
+    try:
+        if args.optimise:
+            res = minimise_gross_mass(args.payload, args.flight_time, actuator=args.actuator, mach_max=args.mach_max,
+                                      max_span=args.max_span, frequency_range=freq, **inputs)
+        else:
+            solve_mission(args.payload, args.flight_time, args.aspect_ratio, args.reduced_frequency,
+                          actuator=args.actuator, mach_max=args.mach_max, **inputs)
+    except InfeasibleMissionError as err:
+        raise InfeasibleMissionError(f"{err}; {_closing_hint(args, inputs)}") from err
     if args.optimise:
-        res = minimise_gross_mass(args.payload, args.flight_time, actuator=args.actuator, **inputs)
         rec = res["report"]
         rec["optimised"] = {"success": res["success"], "iterations": res["iterations"]}
+        for b in res["binding"]:
+            b["flag"] = LIMIT_FLAGS.get((b["name"], b["side"]))
         # the bands at the optimum (to first order the optimum's own re-optimisation does not move them)
         at = {k: rec[k] for k in ("mach_max",) if k in rec}
         prob = solve_mission(args.payload, args.flight_time, rec["aspect_ratio"], rec["reduced_frequency"],
                              actuator=args.actuator, **inputs, **at)
     else:
         prob = solve_mission(args.payload, args.flight_time, args.aspect_ratio, args.reduced_frequency,
-                             actuator=args.actuator, **inputs)
+                             actuator=args.actuator, mach_max=args.mach_max, **inputs)
         rec = mission_report(prob)
     from .explore.uncertainty import mission_bands
     rec.update(mission_bands(prob, rec))
@@ -139,9 +180,46 @@ def _mission(args):
         print(json.dumps(rec, indent=2))
     else:
         print(format_budget(rec, args.actuator))
+        if args.optimise:
+            print("\n".join(f"{a:<22}{b}" for a, b in _binding_rows(rec["binding"])))
         print("")
         print(format_mission_bands(rec))
     return 0
+
+
+#: what moves each lever of :func:`marsflap.explore.mission.closing_values`: lever -> (flag, format of its value)
+CLOSING_FLAGS = {"specific_power": ("--specific-power", lambda v: f"{v:.3g}"),
+                 "torque_density": ("--torque-density", lambda v: f"{v:.3g}"),
+                 "flight_time": ("--flight-time", lambda v: f"{v:.3g}s"),
+                 "payload": ("--payload", lambda v: f"{v * 1e3:.3g}g")}
+
+
+def _closing_hint(args, inputs):
+    """'it closes with --specific-power 274 (or ...)': the value of each flag that would close a refused
+    mission at the --aspect-ratio/--reduced-frequency/--mach-max design, the other inputs as given; or,
+    where --optimise had span or frequency limits and the design closes without them, those flags."""
+    import numpy as np
+    from .explore.mission import closing_values, feasibility_map
+    limits = [f for f, v in (("--max-span", args.max_span), ("--min-frequency", args.min_frequency),
+                             ("--max-frequency", args.max_frequency)) if v is not None]
+    if args.optimise and limits:
+        M, _ = feasibility_map([args.payload], [args.flight_time], args.aspect_ratio, args.reduced_frequency,
+                               eta=args.eta, actuator=args.actuator, mach_max=args.mach_max, **inputs)
+        if np.isfinite(M[0, 0]):
+            return (f"binding: {' and '.join(limits)}: without them the mission closes (at AR {args.aspect_ratio:g}, "
+                    f"k {args.reduced_frequency:g}, M_max {args.mach_max:g}: {M[0, 0] * 1e3:.4g} g); relax "
+                    f"{' or '.join(limits)}")
+    vals = closing_values(args.payload, args.flight_time, args.aspect_ratio, args.reduced_frequency,
+                          eta=args.eta, actuator=args.actuator, mach_max=args.mach_max, **inputs)
+    found = [f"{CLOSING_FLAGS[k][0]} {CLOSING_FLAGS[k][1](v)}" for k, v in vals.items() if v is not None]
+    none = [CLOSING_FLAGS[k][0] for k, v in vals.items() if v is None]
+    where = (f"at AR {args.aspect_ratio:g}, k {args.reduced_frequency:g}, M_max {args.mach_max:g}, the other "
+             "inputs as given")
+    text = (f"the mission closes {where} with any one of: {', '.join(found)}" if found
+            else f"no single one of {', '.join(none)} closes it {where}")
+    if found and none:
+        text += f" ({', '.join(none)} alone cannot)"
+    return text
 
 
 def _mission_lift_margin(args, inputs, margin):
@@ -217,6 +295,69 @@ def band_footer(rec):
     for q, src in (rec.get("band_errors") or {}).items():
         rows.append((f"{QUANTITIES[q][1]} error in the bands", source_text(q, src)))
     return rows
+
+
+#: the flags that move an active limit of ``marsflap optimise`` / ``mission --optimise``: (name, side) -> flags
+LIMIT_FLAGS = {("mach_max", "upper"): "--mach-max", ("mach_max", "lower"): "--max-span or --min-frequency",
+               ("R", "upper"): "--max-span", ("f", "lower"): "--min-frequency", ("f", "upper"): "--max-frequency",
+               ("local_mach_max", "upper"): "--max-local-mach", ("Re", "upper"): "--re-max",
+               ("payload", "lower"): "--payload"}
+
+
+def _binding_rows(binding):
+    """(label, text) rows of the active limits, each naming the flag that moves it."""
+    if not binding:
+        return [("binding constraints", "none (interior optimum)")]
+    rows = []
+    for b in binding:
+        flag = LIMIT_FLAGS.get((b["name"], b["side"]))
+        unit = f" {b['units']}" if b["units"] else ""
+        rows.append(("binding" if not rows else "", f"{b['description']}: {b['name']} = {b['value']:.5g}{unit}"
+                     + (f" (moved by {flag})" if flag else "")))
+    return rows
+
+
+def _optimise(args):
+    from .explore.optimise import build_design_problem, run_design
+    from .surrogate.registry import describe
+    objective = args.objective.replace("-", "_")
+    if objective == "flight_time" and args.payload is None:
+        raise ValueError("--objective flight-time needs --payload (a mass, e.g. 3g)")
+    freq = None if args.min_frequency is None and args.max_frequency is None else (args.min_frequency,
+                                                                                   args.max_frequency)
+    design = build_design_problem(args.mass, objective, payload=args.payload, free_mach=not args.fixed_mach,
+                                  flexible=args.flexible, re_max=args.re_max, mach_max=args.mach_max,
+                                  driver=args.driver, surrogate=args.surrogate, max_local_mach=args.max_local_mach,
+                                  inertia=args.inertia, max_span=args.max_span, frequency_range=freq)
+    res = run_design(design)
+    res["surrogate"] = describe(args.surrogate)
+    res["objective"] = objective
+    res["tip_mach"] = "fixed (the paper's equality)" if args.fixed_mach else f"free, <= {args.mach_max:g}"
+    for b in res["binding"]:
+        b["flag"] = LIMIT_FLAGS.get((b["name"], b["side"]))
+    if args.json:
+        print(json.dumps(res, indent=2, default=float))
+        return 0 if res["success"] else 1
+    rows = [("vehicle mass", f"{res['mass_kg'] * 1e3:.6g} g"),
+            ("objective", "min specific power" if objective == "specific_power"
+             else f"max flight time at payload >= {args.payload * 1e3:.4g} g"),
+            ("optimiser", f"{res['driver']}: {'converged' if res['success'] else 'NOT converged: ' + res['message']} "
+                          f"({res['iterations']} iterations)"),
+            ("tip Mach number M_max", f"{res['mach_max']:.4g} ({res['tip_mach']})"),
+            ("aspect ratio AR", f"{res['aspect_ratio']:.4g}"), ("reduced frequency k", f"{res['reduced_frequency']:.4g}"),
+            ("Reynolds number Re", f"{res['Re']:.5g}"), ("wing span R", f"{res['R_m'] * 100:.4g} cm"),
+            ("flapping frequency f", f"{res['f_Hz']:.4g} Hz"), ("flapping amplitude Phi", f"{res['Phi_deg']:.4g} deg"),
+            ("local Mach number, max over wing and cycle", f"{res['local_mach_max']:.4g}"),
+            ("total power (rigid)", f"{res['P_total_W']:.4g} W"),
+            ("specific power", f"{res['P_specific_W_per_kg']:.4g} W/kg"),
+            (f"flight time (battery fraction {res['battery_fraction']:.3g})", f"{res['flight_time_min']:.4g} min")]
+    if objective == "flight_time":
+        rows.append(("payload", f"{res['payload_kg'] * 1e3:.4g} g"))
+    rows += _binding_rows(res["binding"])
+    rows.append(("<CL> model", res["surrogate"]))
+    width = max(len(r[0]) for r in rows)
+    print("\n".join(f"{label:<{width}}  {value}" for label, value in rows))
+    return 0 if res["success"] else 1
 
 
 #: JSON keys of ``marsflap size --json``: key -> (sizing output, units)
@@ -536,6 +677,36 @@ def build_parser():
     dataset.add_argument("--levels", type=int, default=5, help="grid levels per input (default 5: 125 cases)")
     dataset.set_defaults(func=_dataset)
 
+    opt = sub.add_parser("optimise", help="choose AR, k and the tip Mach number of a vehicle of given mass: "
+                         "min specific power or max flight time at a payload (SLSQP on analytic totals)")
+    opt.add_argument("--mass", type=parse_mass, default=0.01, help="vehicle mass, e.g. 10g or 0.5kg (default 10g)")
+    opt.add_argument("--objective", choices=["specific-power", "flight-time"], default="specific-power",
+                     help="minimise the specific power <P>/m (eq. 19, default) or maximise the flight time "
+                          "(eq. 21) with at least --payload")
+    opt.add_argument("--payload", type=parse_mass, default=None, help="required payload for flight-time, e.g. 3g")
+    opt.add_argument("--mach-max", type=_mach("mach-max"), default=0.1,
+                     help="tip Mach limit (eq. 8; default 0.1, the paper's): the upper bound of the free tip Mach "
+                          "number, or its value with --fixed-mach")
+    opt.add_argument("--fixed-mach", action="store_true",
+                     help="hold the tip Mach number at --mach-max (the paper's equality) instead of choosing it")
+    opt.add_argument("--max-span", type=parse_length, default=None,
+                     help="packaging limit on the wing span R (one wing, root to tip), e.g. 30cm (default none)")
+    opt.add_argument("--min-frequency", type=parse_frequency, default=None,
+                     help="lowest allowed flapping frequency, e.g. 5Hz (default none)")
+    opt.add_argument("--max-frequency", type=parse_frequency, default=None,
+                     help="highest allowed flapping frequency, e.g. 100Hz (default none)")
+    opt.add_argument("--max-local-mach", type=_mach("max-local-mach"), default=None,
+                     help="limit on the cycle-maximum Mach number over the wing, flap and pitch (default none)")
+    opt.add_argument("--re-max", type=_positive("re-max"), default=1e4,
+                     help="upper limit of Re (default 10000, the insect regime; the training domain also bounds it)")
+    opt.add_argument("--flexible", action="store_true", help="use the idealised flexible-wing power")
+    opt.add_argument("--inertia", default="paper", choices=["paper", "rigid-body"], help="inertial power model")
+    opt.add_argument("--driver", default="SLSQP", choices=["SLSQP", "IPOPT"],
+                     help="ScipyOptimizeDriver SLSQP (default) or IPOPT through casadi")
+    opt.add_argument("--surrogate", default="default", help="surrogate model (as for size)")
+    opt.add_argument("--json", action="store_true", help="print one JSON object (with the binding constraints)")
+    opt.set_defaults(func=_optimise)
+
     mission = sub.add_parser("mission", help="size the lightest vehicle for a payload and a flight time "
                              "(mass budget closed by a Newton loop around the hover sizing)")
     mission.add_argument("--payload", type=parse_mass, required=True, help="payload mass, e.g. 5g")
@@ -565,6 +736,14 @@ def build_parser():
                               "the lightest point of a 3 x 3 grid; --aspect-ratio/--reduced-frequency ignored)")
     mission.add_argument("--lift-margin", type=parse_lift_margin, default=1.0, metavar="M|band",
                          help=LIFT_MARGIN_HELP)
+    mission.add_argument("--mach-max", type=_mach("mach-max"), default=0.1,
+                         help="tip Mach number (eq. 8; default 0.1, the paper's)")
+    mission.add_argument("--max-span", type=parse_length, default=None,
+                         help="with --optimise: packaging limit on the wing span R (one wing), e.g. 30cm")
+    mission.add_argument("--min-frequency", type=parse_frequency, default=None,
+                         help="with --optimise: lowest allowed flapping frequency, e.g. 5Hz")
+    mission.add_argument("--max-frequency", type=parse_frequency, default=None,
+                         help="with --optimise: highest allowed flapping frequency, e.g. 100Hz")
     mission.add_argument("--json", action="store_true", help="print one JSON object")
     mission.set_defaults(func=_mission)
 
