@@ -1,0 +1,287 @@
+"""A system analysis at scale (issue 20 item 5): scrambled-Sobol random designs over gross mass, AR, k,
+tip Mach, elastic fraction and battery fraction, their flight time and payload from the mission mass
+budget, the Pareto front of flight time against payload, and the comparison with Dunne et al. 2020
+(53 -> 114 min, 28 -> 61 g) next to the idealised bracket of runs/mission_feasibility.py.
+
+Logic: :mod:`marsflap.explore.system_analysis` (chunked vectorised budget runs, each chunk a task of
+the campaign executors: ``--executor serial`` in this process or ``--executor dask`` on a LocalCluster
+of ``--workers`` processes).
+
+Usage: python runs/system_analysis.py [--out runs/results/system_analysis] [--n 16384] [--n-dunne 4096]
+       [--executor serial|dask] [--workers 2] [--quick]
+       python runs/system_analysis.py --timing 8192 [--workers 2]   (serial vs Dask on the same designs)
+Writes system_analysis.png, pareto_front.csv, counts.csv, dunne_comparison.csv, summary.json and
+summary.md to OUT (``--timing``: timing.json only).
+"""
+
+import argparse
+import csv
+import os
+import sys
+import time
+from pathlib import Path
+
+os.environ.setdefault("OPENMDAO_REPORTS", "0")
+
+import matplotlib  # noqa: E402
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # runs/_common.py: run-script tooling
+from _common import machine_info, run_context, write_csv, write_json  # noqa: E402
+from marsflap.explore import system_analysis as sa  # noqa: E402
+from marsflap.surrogate.registry import model_label  # noqa: E402
+
+NAME = "system_analysis"
+HERE = Path(__file__).resolve().parent
+#: Dunne et al. 2020, abstract (PMC8780952): max flight time and max payload, rigid -> flexible
+DUNNE = {"rigid": {"flight_time_min": 53.0, "payload_g": 28.0}, "flexible": {"flight_time_min": 114.0, "payload_g": 61.0}}
+#: the existing idealised bracket (gross <= 100 g, AR x k grid, tip Mach 0.1)
+BRACKET_CSV = HERE / "results" / "mission_feasibility" / "comparison.csv"
+COLORS = {"sourced": "tab:gray", "what-if": "tab:orange", "ideal": "tab:blue"}
+SET_LABELS = {"sourced": "sourced defaults (200 W/kg, 31.6 %, 15 % structure, 1.9 g avionics)",
+              "what-if": "what-if actuator (1000 W/kg, 63 %, 2 g avionics)",
+              "ideal": "idealised (Pohly et al. 2021 limits: eps = 1, DoD = 1, no structure, avionics, actuators)"}
+MIN_FLIGHT_MIN = 1.0          # the max payload is that of designs flying at least this long (as the bracket)
+
+
+def _bracket():
+    """{(wing, quantity): value} of the idealised rows of the existing comparison.csv (None if absent)."""
+    if not BRACKET_CSV.exists():
+        return None
+    out = {}
+    with open(BRACKET_CSV) as fh:
+        for row in csv.DictReader(fh):
+            if row["case"].startswith("ideal"):
+                key = "flight_time_min" if row["quantity"].startswith("max flight time") else "payload_g"
+                out[(row["wing"], key)] = float(row["marsflap"])
+    return out
+
+
+def _run(designs, name, args):
+    kw = {"n_workers": args.workers} if args.executor == "dask" else {}
+    r = sa.run_system_analysis(designs, name, executor=args.executor, chunk_size=args.chunk, **kw)
+    print(f"{name}: {len(designs['mass'])} designs in {r['seconds']:.1f} s ({args.executor}): {r['counts']}",
+          flush=True)
+    return r
+
+
+def _front(r):
+    ok = sa.feasible(r)
+    idx = np.flatnonzero(ok)
+    f = sa.pareto_front(r["results"]["flight_time_s"][idx], r["results"]["payload_kg"][idx])
+    return idx[f]
+
+
+def _summarise_counts(counts):
+    """Collapse the 'infeasible: ... (largest item: X)' kinds to their reason (a short table)."""
+    return dict(sorted(counts.items(), key=lambda kv: -kv[1]))
+
+
+def plot(main, dunne, bracket, path, title, n_dunne):
+    fig, axes = plt.subplots(1, 2, figsize=(14, 6.4))
+    fig.subplots_adjust(left=0.06, right=0.99, top=0.8, bottom=0.09, wspace=0.15)
+    rng = np.random.default_rng(0)
+    ax = axes[0]
+    for name, r in main.items():
+        ok = np.flatnonzero(sa.feasible(r))
+        n = len(r["status"])
+        lab = f"{name}: {ok.size} of {n} designs close"
+        if ok.size:
+            pick = rng.choice(ok, min(ok.size, 6000), replace=False)
+            ax.scatter(r["results"]["flight_time_s"][pick] / 60, np.maximum(r["results"]["payload_kg"][pick] * 1e3, 1e-3),
+                       s=2, alpha=0.25, color=COLORS[name], rasterized=True)
+            f = _front(r)
+            if ok.size < 20:               # a few closed designs: mark each one
+                ax.plot(r["results"]["flight_time_s"][ok] / 60, r["results"]["payload_kg"][ok] * 1e3, "X",
+                        color="k", ms=9, label=lab + " (marked X)")
+                continue
+            ax.step(r["results"]["flight_time_s"][f] / 60, r["results"]["payload_kg"][f] * 1e3, where="pre",
+                    color=COLORS[name], lw=2, label=lab + ", Pareto front")
+        else:
+            ax.plot([], [], color=COLORS[name], lw=2, label=lab + " (no front)")
+    ax.set_title("(a) all sampled designs: mass 1-100 g, AR 2-6, k 0.2-0.6, tip Mach 0.03-0.1, eta 0-1,\n"
+                 "battery fraction 0-1; Pareto front (non-dominated in flight time and payload) over all of them",
+                 fontsize=8.5)
+    ax = axes[1]
+    styles = {"rigid": "--", "flexible": "-"}
+    for (name, wing), r in dunne.items():
+        f = _front(r)
+        if f.size:
+            ax.step(r["results"]["flight_time_s"][f] / 60, r["results"]["payload_kg"][f] * 1e3, where="pre",
+                    color=COLORS[name], ls=styles[wing], lw=2, label=f"{name}, {wing} (eta = {0 if wing == 'rigid' else 1})")
+        else:
+            ax.plot([], [], color=COLORS[name], ls=styles[wing], label=f"{name}, {wing}: no design closes")
+    for wing, mk in (("rigid", "v"), ("flexible", "^")):
+        d = DUNNE[wing]
+        ax.plot([d["flight_time_min"]], [0.3], mk, color="k", ms=10,
+                label=f"Dunne et al. 2020 {wing}: max {d['flight_time_min']:g} min / max {d['payload_g']:g} g")
+        ax.plot([MIN_FLIGHT_MIN], [d["payload_g"]], mk, color="k", ms=10)
+        if bracket:
+            ax.plot([bracket[(wing, "flight_time_min")]], [0.3], mk, mfc="none", mec="tab:blue", ms=12, mew=1.5)
+            ax.plot([MIN_FLIGHT_MIN], [bracket[(wing, "payload_g")]], mk, mfc="none", mec="tab:blue", ms=12, mew=1.5,
+                    label=(f"existing idealised bracket, {wing} (AR x k grid optimum, <= 100 g)"))
+    ax.set_title(f"(b) against Dunne et al. 2020: tip Mach 0.1 (the paper's M_max), eta 0 or 1, {n_dunne} designs each;\n"
+                 f"markers: max flight time (at 0.3 g) and max payload (at {MIN_FLIGHT_MIN:g} min)", fontsize=8.5)
+    for ax in axes:
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlim(0.1, 1000)
+        ax.set_ylim(0.1, 150)
+        ax.set_xlabel("flight time (min)")
+        ax.set_ylabel("payload (g)")
+        ax.grid(True, which="major", alpha=0.3)
+        ax.legend(fontsize=7, loc="lower left", framealpha=0.9)
+    fig.suptitle(title, fontsize=9)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def timing(args, out):
+    designs = sa.sample_designs(args.timing, seed=7)
+    res = {"designs": args.timing, "chunk_size": args.chunk, "machine": machine_info()}
+    t0 = time.time()
+    s = sa.run_system_analysis(designs, "ideal", executor="serial", chunk_size=args.chunk)
+    res["serial_s"] = time.time() - t0
+    t0 = time.time()
+    d = sa.run_system_analysis(designs, "ideal", executor="dask", chunk_size=args.chunk, n_workers=args.workers)
+    res["dask_s_incl_cluster_start"] = time.time() - t0
+    res["dask_workers"] = args.workers
+    res["same_status"] = bool(np.all(s["status"] == d["status"]))
+    res["max_abs_diff_flight_time_s"] = float(np.nanmax(np.abs(s["results"]["flight_time_s"] - d["results"]["flight_time_s"])))
+    res["serial_ms_per_design"] = 1e3 * res["serial_s"] / args.timing
+    res["estimate_1e5_serial_s"] = res["serial_ms_per_design"] * 1e2
+    res["estimate_1e6_serial_s"] = res["serial_ms_per_design"] * 1e3
+    write_json(out / "timing.json", res)
+    print(res)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default=f"runs/results/{NAME}")
+    ap.add_argument("--n", type=int, default=16384, help="designs per input set (what-if, ideal); sourced: n/4")
+    ap.add_argument("--n-dunne", type=int, default=4096, help="designs per input set and wing of panel (b)")
+    ap.add_argument("--executor", default="serial", choices=("serial", "dask"))
+    ap.add_argument("--workers", type=int, default=2, help="Dask LocalCluster workers")
+    ap.add_argument("--chunk", type=int, default=sa.CHUNK_SIZE, help="designs per task")
+    ap.add_argument("--timing", type=int, default=0, help="only time serial vs Dask on this many designs")
+    ap.add_argument("--quick", action="store_true", help="tiny sets (tests)")
+    args = ap.parse_args(argv)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    if args.timing:
+        return timing(args, out)
+    if args.quick:
+        args.n, args.n_dunne, args.chunk = 64, 32, 32
+    t0 = time.time()
+    designs = sa.sample_designs(args.n, seed=0)
+    sizes = {"sourced": max(args.n // 4, 1), "what-if": args.n, "ideal": args.n}
+    main_runs = {name: _run({k: v[:sizes[name]] for k, v in designs.items()}, name, args) for name in sizes}
+    dunne_runs = {}
+    for wing, eta in (("rigid", 0.0), ("flexible", 1.0)):
+        ranges = {**sa.SAMPLE_RANGES, "mach_max": (0.1, 0.1, "linear"), "eta": (eta, eta, "linear")}
+        d = sa.sample_designs(args.n_dunne, ranges, seed=1)
+        for name in ("what-if", "ideal"):
+            dunne_runs[(name, wing)] = _run(d, name, args)
+
+    # fronts, counts, Dunne table
+    cols = {k: [] for k in ("input_set", "panel", "flight_time_min", "payload_g", *sa.SAMPLE_RANGES, "m_actuators_g")}
+    for (panel, key), r in [(("a", n), r) for n, r in main_runs.items()] + [(("b", f"{n}, {w}"), r)
+                                                                            for (n, w), r in dunne_runs.items()]:
+        for i in _front(r):
+            cols["input_set"].append(key)
+            cols["panel"].append(panel)
+            cols["flight_time_min"].append(r["results"]["flight_time_s"][i] / 60)
+            cols["payload_g"].append(r["results"]["payload_kg"][i] * 1e3)
+            for k in sa.SAMPLE_RANGES:
+                cols[k].append(r["designs"][k][i])
+            cols["m_actuators_g"].append(r["results"]["m_actuators_kg"][i] * 1e3)
+    write_csv(out / "pareto_front.csv", cols)
+    count_rows = {"input_set": [], "sample": [], "status": [], "designs": []}
+    for key, r in [((n, "a"), r) for n, r in main_runs.items()] + [((f"{n}, {w}", "b"), r)
+                                                                   for (n, w), r in dunne_runs.items()]:
+        for st, c in _summarise_counts(r["counts"]).items():
+            count_rows["input_set"].append(key[0])
+            count_rows["sample"].append(key[1])
+            count_rows["status"].append(st)
+            count_rows["designs"].append(c)
+    write_csv(out / "counts.csv", count_rows)
+    bracket = _bracket()
+    cmp = {k: [] for k in ("source", "wing", "max_flight_time_min", "max_payload_g", "design_of_max_flight_time",
+                           "design_of_max_payload")}
+
+    def design(r, i):
+        if i < 0:
+            return ""
+        d = r["designs"]
+        return (f"m {d['mass'][i] * 1e3:.3g} g, AR {d['aspect_ratio'][i]:.2f}, k {d['reduced_frequency'][i]:.2f}, "
+                f"M {d['mach_max'][i]:.3f}, eta {d['eta'][i]:.2f}, mu {d['battery_fraction'][i]:.2f}")
+    for (name, wing), r in dunne_runs.items():
+        e = sa.extremes(r, min_flight_time=60.0 * MIN_FLIGHT_MIN)
+        cmp["source"].append(f"marsflap sample, {name} (tip Mach 0.1)")
+        cmp["wing"].append(wing)
+        cmp["max_flight_time_min"].append(e["max_flight_time_s"] / 60)
+        cmp["max_payload_g"].append(e["max_payload_kg"] * 1e3)
+        cmp["design_of_max_flight_time"].append(design(r, e["i_flight_time"]))
+        cmp["design_of_max_payload"].append(design(r, e["i_payload"]))
+    for name in ("what-if", "ideal"):
+        r = main_runs[name]
+        for wing, mask in (("rigid", r["designs"]["eta"] <= 0.1), ("flexible", r["designs"]["eta"] >= 0.9)):
+            e = sa.extremes(r, mask, min_flight_time=60.0 * MIN_FLIGHT_MIN)
+            cmp["source"].append(f"marsflap sample, {name} (tip Mach 0.03-0.1, eta {'<= 0.1' if wing == 'rigid' else '>= 0.9'})")
+            cmp["wing"].append(wing)
+            cmp["max_flight_time_min"].append(e["max_flight_time_s"] / 60)
+            cmp["max_payload_g"].append(e["max_payload_kg"] * 1e3)
+            cmp["design_of_max_flight_time"].append(design(r, e["i_flight_time"]))
+            cmp["design_of_max_payload"].append(design(r, e["i_payload"]))
+    for wing in ("rigid", "flexible"):
+        if bracket:
+            cmp["source"].append("existing idealised bracket (comparison.csv)")
+            cmp["wing"].append(wing)
+            cmp["max_flight_time_min"].append(bracket[(wing, "flight_time_min")])
+            cmp["max_payload_g"].append(bracket[(wing, "payload_g")])
+            cmp["design_of_max_flight_time"].append("AR x k grid, tip Mach 0.1, <= 100 g")
+            cmp["design_of_max_payload"].append("AR x k grid, tip Mach 0.1, <= 100 g")
+        cmp["source"].append("Dunne et al. 2020 (abstract)")
+        cmp["wing"].append(wing)
+        cmp["max_flight_time_min"].append(DUNNE[wing]["flight_time_min"])
+        cmp["max_payload_g"].append(DUNNE[wing]["payload_g"])
+        cmp["design_of_max_flight_time"].append("not published in the readable abstract")
+        cmp["design_of_max_payload"].append("not published in the readable abstract")
+    write_csv(out / "dunne_comparison.csv", cmp)
+
+    label = model_label("default", "CL")
+    title = (f"Flight time against payload of random Mars flapping-wing designs (scrambled Sobol), mass budget of "
+             f"MissionBudget; surrogate: {label}\nunsourced mass-budget inputs (structure 15 %, torque density "
+             f"10 N m/kg, avionics power 0 W, the what-if actuator) are assumptions; payload = gross - battery - "
+             f"wings - structure - actuators - avionics")
+    plot(main_runs, dunne_runs, bracket, out / f"{NAME}.png", title, args.n_dunne)
+    total = sum(len(r["status"]) for r in main_runs.values()) + sum(len(r["status"]) for r in dunne_runs.values())
+    seconds = sum(r["seconds"] for r in main_runs.values()) + sum(r["seconds"] for r in dunne_runs.values())
+    summary = {"ranges": sa.SAMPLE_RANGES, "input_sets": {k: sa.budget_inputs(k) for k in sa.INPUT_SETS},
+               "sizes": sizes, "n_dunne": args.n_dunne, "executor": args.executor, "chunk_size": args.chunk,
+               "counts": {k: r["counts"] for k, r in main_runs.items()},
+               "counts_dunne": {f"{n}, {w}": r["counts"] for (n, w), r in dunne_runs.items()},
+               "designs_total": total, "solve_seconds": seconds, "ms_per_design": 1e3 * seconds / total,
+               "runtime_s": time.time() - t0, "context": run_context()}
+    write_json(out / "summary.json", summary)
+    lines = [f"# System analysis: {total} designs in {seconds:.0f} s ({1e3 * seconds / total:.2f} ms per design, "
+             f"{args.executor})", "", f"Surrogate: {label}", "", "| input set | designs | close | failed | infeasible |",
+             "|---|---|---|---|---|"]
+    for k, r in [(n, r) for n, r in main_runs.items()] + [(f"{n}, {w} (Mach 0.1)", r) for (n, w), r in dunne_runs.items()]:
+        st = r["status"]
+        lines.append(f"| {k} | {len(st)} | {int(np.sum(st == 'ok'))} | {int(np.sum(np.char.startswith(st, 'failed')))} | "
+                     f"{int(np.sum(np.char.startswith(st, 'infeasible')))} |")
+    lines += ["", "| source | wing | max flight time (min) | max payload at >= 1 min (g) |", "|---|---|---|---|"]
+    for i in range(len(cmp["source"])):
+        lines.append(f"| {cmp['source'][i]} | {cmp['wing'][i]} | {cmp['max_flight_time_min'][i]:.4g} | "
+                     f"{cmp['max_payload_g'][i]:.4g} |")
+    (out / "summary.md").write_text("\n".join(lines) + "\n")
+    print(f"wrote {out} in {time.time() - t0:.0f} s")
+    return summary
+
+
+if __name__ == "__main__":
+    main()
