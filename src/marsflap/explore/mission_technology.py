@@ -191,8 +191,11 @@ def technology_map(loads, payload, flight_time, specific_powers, torque_densitie
     """Lightest closed gross mass (kg, NaN where infeasible) over the plane specific power x torque
     density at one efficiency: array (len(specific_powers), len(torque_densities)), and the index of
     the governing design."""
-    SP, TD = np.meshgrid(np.asarray(specific_powers, float), np.asarray(torque_densities, float), indexing="ij")
-    return gross_mass(loads, payload, flight_time, SP, TD, efficiency, **inputs)
+    sps, tds = np.atleast_1d(np.asarray(specific_powers, float)), np.atleast_1d(np.asarray(torque_densities, float))
+    M, best = np.empty((sps.size, tds.size)), np.empty((sps.size, tds.size), int)
+    for i, sp in enumerate(sps):                 # one row at a time: T x D x P values stay small
+        M[i], best[i] = gross_mass(loads, payload, flight_time, sp, tds, efficiency, **inputs)
+    return M, best
 
 
 # ---- tornado ------------------------------------------------------------------------------------
