@@ -85,7 +85,8 @@ def plot(curves, rows, path, model):
     ax.set_yscale("log")
     ax.set_xlabel("wing span R (one wing) = the span limit [cm]")
     ax.set_ylabel("minimum specific power <P*> [W/kg]")
-    ax.set_title(f"What M_tip = 0.1 costs on Mars; <CL>, C_P: {model}", fontsize=6.5)
+    import textwrap
+    ax.set_title("\n".join(textwrap.wrap(f"What M_tip = 0.1 costs on Mars; <CL>, C_P: {model}", 110)), fontsize=8)
     ax.grid(alpha=0.3, which="both")
     handles, labels = ax.get_legend_handles_labels()
     keep = [(h, lab) for h, lab in zip(handles, labels) if "free" in lab or lab.startswith(("paper", "table"))]
