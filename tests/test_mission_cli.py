@@ -31,6 +31,7 @@ def test_mission_table(capsys):
                   "gross mass", "peak flap torque"):
         assert label in out
     assert "5 g" in out and "100.0%" in out
+    assert "tip Mach number M_tip" in out and "  0.1\n" in out       # held at --mach-max without --optimise
     # the overridden actuator values are named as such, the class's own as the class's (issue 20)
     assert "bldc-gearbox, overridden: specific power, efficiency" in out
     assert "1000 W/kg (set by --specific-power)" in out and "(bldc-gearbox class)" in out

@@ -70,10 +70,45 @@ def test_refused_mission_names_the_limit_the_flag_and_the_value(capsys):
 
 
 def test_mission_optimise_span_limit_is_reported(capsys):
+    """--fixed-mach: the previous mission --optimise (the tip Mach number held at --mach-max)."""
     argv = ["mission", "--payload", "5g", "--flight-time", "5min", "--eta", "1", "--specific-power", "1000",
-            "--efficiency", "0.63", "--avionics-mass", "2g", "--optimise", "--max-span", "22cm", "--json"]
+            "--efficiency", "0.63", "--avionics-mass", "2g", "--optimise", "--fixed-mach", "--max-span", "22cm",
+            "--json"]
     assert main(argv) == 0
     rec = json.loads(capsys.readouterr().out)
     assert rec["R_m"] == pytest.approx(0.22, rel=1e-4)
     span = [b for b in rec["binding"] if b["name"] == "R"]
     assert span and span[0]["flag"] == "--max-span"
+    assert rec["M_tip"] == 0.1 and rec["tip_mach"]["mode"] == "fixed"
+    assert "mach_max" not in {b["name"] for b in rec["binding"]}
+
+
+def test_mission_optimise_chooses_the_tip_speed_table_and_json(capsys):
+    """5 g for 10 min, what-if actuator: below M ~ 0.07 a slower tip closes heavier, so with --mach-max
+    0.06 the chosen tip Mach number is the limit, reported as binding with its flag."""
+    argv = ["mission", "--payload", "5g", "--flight-time", "10min", "--specific-power", "1000", "--efficiency",
+            "0.63", "--optimise", "--mach-max", "0.06"]
+    assert main(argv + ["--json"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    tip = rec["tip_mach"]
+    assert tip["mode"] == "free" and tip["at_limit"] and rec["M_tip"] == 0.06 and tip["limit"] == 0.06
+    assert all(e["gross_mass_kg"] is None or e["gross_mass_kg"] >= rec["gross_mass_kg"] for e in tip["evaluations"])
+    assert len(tip["evaluations"]) == tip["solves"] >= 2
+    upper = [b for b in rec["binding"] if (b["name"], b["side"]) == ("mach_max", "upper")]
+    assert upper and upper[0]["flag"] == "--mach-max"
+    assert rec["bands"]["gross_mass_kg"]["from"]                       # the bands re-solve at the chosen M
+    # the table's rows of the same record (the CLI prints them after the budget)
+    from marsflap.cli import _binding_rows, _tip_mach_rows
+    out = "\n".join(f"{a:<22}{b}" for a, b in _tip_mach_rows(tip) + _binding_rows(rec["binding"]))
+    assert "tip Mach M_tip        0.06 (chosen in [0.02, 0.06]" in out
+    assert "tip Mach number at its limit (eq. 8): mach_max = 0.06 (moved by --mach-max)" in out
+
+
+def test_mission_optimise_closing_at_no_tip_speed_is_refused(capsys):
+    """100 h: the battery outweighs the vehicle at every tip Mach number of the start grid."""
+    assert main(["mission", "--payload", "5g", "--flight-time", "100h", "--specific-power", "1000",
+                 "--efficiency", "0.63", "--optimise"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and err.startswith("marsflap mission: error: infeasible mission: battery fraction")
+    assert "x M_tip [0.1, 0.0585, 0.0342, 0.02]" in err                # every tip Mach level was tried
+    assert "the mission closes at AR 4, k 0.2, M_max 0.1" in err and "--flight-time " in err

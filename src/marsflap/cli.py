@@ -126,7 +126,8 @@ LIFT_MARGIN_HELP = ("size so that the lift at the surrogate's <CL> is M times th
 
 
 def _mission(args):
-    from .explore.mission import format_budget, minimise_gross_mass, mission_report, solve_mission
+    from .explore.mission import (format_budget, minimise_gross_mass, minimise_gross_mass_tip_speed, mission_report,
+                                  solve_mission)
     from .groups.mission_sizing import InfeasibleMissionError
     from .physics.mass_budget import actuator_class
     from .surrogate.registry import describe
@@ -148,9 +149,14 @@ def _mission(args):
     freq = None if args.min_frequency is None and args.max_frequency is None else (args.min_frequency,
                                                                                    args.max_frequency)
     try:
-        if args.optimise:
+        if args.optimise and args.fixed_mach:
             res = minimise_gross_mass(args.payload, args.flight_time, actuator=args.actuator, mach_max=args.mach_max,
                                       max_span=args.max_span, frequency_range=freq, **inputs)
+            res["tip_mach"] = {"mode": "fixed", "limit": args.mach_max, "chosen": res["mach_max"], "solves": 1}
+        elif args.optimise:
+            res = minimise_gross_mass_tip_speed(args.payload, args.flight_time, actuator=args.actuator,
+                                                mach_max=args.mach_max, max_span=args.max_span, frequency_range=freq,
+                                                **inputs)
         else:
             solve_mission(args.payload, args.flight_time, args.aspect_ratio, args.reduced_frequency,
                           actuator=args.actuator, mach_max=args.mach_max, **inputs)
@@ -159,6 +165,8 @@ def _mission(args):
     if args.optimise:
         rec = res["report"]
         rec["optimised"] = {"success": res["success"], "iterations": res["iterations"]}
+        rec["tip_mach"] = res["tip_mach"]
+        rec["M_tip"] = res["mach_max"]
         for b in res["binding"]:
             b["flag"] = LIMIT_FLAGS.get((b["name"], b["side"]))
         # the bands at the optimum (to first order the optimum's own re-optimisation does not move them)
@@ -181,7 +189,7 @@ def _mission(args):
     else:
         print(format_budget(rec, args.actuator))
         if args.optimise:
-            print("\n".join(f"{a:<22}{b}" for a, b in _binding_rows(rec["binding"])))
+            print("\n".join(f"{a:<22}{b}" for a, b in _tip_mach_rows(rec["tip_mach"]) + _binding_rows(rec["binding"])))
         print("")
         print(format_mission_bands(rec))
     return 0
@@ -302,6 +310,20 @@ LIMIT_FLAGS = {("mach_max", "upper"): "--mach-max", ("mach_max", "lower"): "--ma
                ("R", "upper"): "--max-span", ("f", "lower"): "--min-frequency", ("f", "upper"): "--max-frequency",
                ("local_mach_max", "upper"): "--max-local-mach", ("Re", "upper"): "--re-max",
                ("payload", "lower"): "--payload"}
+
+
+def _tip_mach_rows(tip):
+    """(label, text) rows of the tip Mach number that ``mission --optimise`` chose or held."""
+    if tip["mode"] == "fixed":
+        return [("tip Mach M_tip", f"{tip['chosen']:.4g} (held at --mach-max: --fixed-mach)")]
+    at = tip.get("gross_mass_at_limit_kg")
+    rows = [("tip Mach M_tip", f"{tip['chosen']:.4g} (chosen in [{tip['lower']:g}, {tip['limit']:g}], the upper end "
+                               f"--mach-max; {tip['solves']} fixed-M solves over AR, k, {tip['wall_s']:.0f} s)")]
+    if at is not None and not tip["at_limit"]:
+        rows.append(("", f"at M_tip = --mach-max {tip['limit']:g}: {at * 1e3:.4g} g"))
+    elif at is None:
+        rows.append(("", f"at M_tip = --mach-max {tip['limit']:g} the mission does not close"))
+    return rows
 
 
 def _binding_rows(binding):
@@ -732,12 +754,17 @@ def build_parser():
     mission.add_argument("--efficiency", type=_fraction("efficiency"), default=None,
                          help="electrical-to-mechanical efficiency (default: the class's)")
     mission.add_argument("--optimise", action="store_true",
-                         help="minimise the gross mass over AR in [2, 6] and k in [0.2, 0.6] (SLSQP from "
-                              "the lightest point of a 3 x 3 grid; --aspect-ratio/--reduced-frequency ignored)")
+                         help="minimise the gross mass over AR in [2, 6], k in [0.2, 0.6] (SLSQP from the lightest "
+                              "point of a 3 x 3 grid; --aspect-ratio/--reduced-frequency ignored) and the tip Mach "
+                              "number in [0.02, --mach-max] (a 1-D search around the fixed-M optimisation)")
+    mission.add_argument("--fixed-mach", action="store_true",
+                         help="with --optimise: hold the tip Mach number at --mach-max (the paper's equality) "
+                              "instead of choosing it")
     mission.add_argument("--lift-margin", type=parse_lift_margin, default=1.0, metavar="M|band",
                          help=LIFT_MARGIN_HELP)
     mission.add_argument("--mach-max", type=_mach("mach-max"), default=0.1,
-                         help="tip Mach number (eq. 8; default 0.1, the paper's)")
+                         help="tip Mach number (eq. 8; default 0.1, the paper's); with --optimise the upper limit "
+                              "of the chosen one (its value with --fixed-mach)")
     mission.add_argument("--max-span", type=parse_length, default=None,
                          help="with --optimise: packaging limit on the wing span R (one wing), e.g. 30cm")
     mission.add_argument("--min-frequency", type=parse_frequency, default=None,

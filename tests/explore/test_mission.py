@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from marsflap.explore.mission import (actuator_doe, feasibility_map, find_fixed_point, gross_mass_grid,
-                                      minimise_gross_mass, solve_mission)
+                                      minimise_gross_mass, minimise_gross_mass_tip_speed, solve_mission)
 
 PAYLOAD, TIME, ETA = 0.005, 300.0, 0.95
 #: a what-if actuator that closes the missions here (1000 W/kg, efficiency 0.63, 2 g avionics: the former
@@ -73,3 +73,23 @@ def test_narrow_feasible_window_between_scan_points_is_found():
     assert abs(prob.get_val("mass_required", units="kg")[0] / rec_mass - 1) < 1e-10
     mass, _ = feasibility_map([0.004852], [36.24], 2.0, 0.2, eta=0.5, n_points=200, **WHAT_IF)
     assert mass[0, 0] == pytest.approx(rec_mass, rel=0.01)
+
+
+def test_chosen_tip_speed_is_no_heavier_than_the_limit_and_below_it_where_a_slower_tip_closes_lighter():
+    """5 g for 10 min with the what-if actuator, flexible wing: a slower tip lowers the power but needs
+    more torque; 0.7 x the limit closes lighter than the limit, 0.4 x does not close (recorded)."""
+    payload, t, what_if = 0.005, 600.0, dict(specific_power=1000.0, efficiency=0.63)
+    res = minimise_gross_mass_tip_speed(payload, t, eta=1.0, start=(2.8, 0.2), max_solves=3, **what_if)
+    tip = res["tip_mach"]
+    limit = minimise_gross_mass(payload, t, eta=1.0, start=(2.8, 0.2), mach_max=0.1, **what_if)
+    assert tip["evaluations"][0]["mach_max"] == 0.1
+    assert tip["gross_mass_at_limit_kg"] == pytest.approx(limit["gross_mass_kg"], rel=1e-9)
+    assert res["gross_mass_kg"] < limit["gross_mass_kg"] and res["mach_max"] < 0.1 and not tip["at_limit"]
+    assert tip["solves"] == 3
+    failed = [e for e in tip["evaluations"] if e["gross_mass_kg"] is None]
+    assert failed and all(e["message"].startswith("infeasible mission: ") for e in failed)
+    assert ("mach_max", "upper") not in {(b["name"], b["side"]) for b in res["binding"]}
+    # the chosen design is a closed design of the same model at the chosen tip Mach number
+    again = solve_mission(payload, t, res["aspect_ratio"], res["reduced_frequency"], eta=1.0,
+                          mach_max=res["mach_max"], **what_if)
+    assert again.get_val("mass", units="kg")[0] == pytest.approx(res["gross_mass_kg"], rel=1e-8)

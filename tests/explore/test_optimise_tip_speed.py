@@ -94,3 +94,38 @@ def test_closing_values_close_the_refused_mission():
     assert np.isfinite(M[0, 0])
     M, _ = feasibility_map([payload], [t], 4.0, 0.2, eta=1.0, n_points=40, specific_power=0.9 * sp)
     assert not np.isfinite(M[0, 0])                       # the least such value, to the bisection's step
+
+
+# ---- the 1-D search around the fixed-M mission optimisation (mission --optimise's tip speed) ----------
+def _search(f, start="upper", **kw):
+    import math
+    from marsflap.explore.optimise import bounded_scalar_search
+    lo, hi = math.log(0.02), math.log(0.1)
+    u, v, info = bounded_scalar_search(f, lo, hi, hi if start == "upper" else start, **kw)
+    return math.exp(u), v, info
+
+
+def test_scalar_search_finds_a_kinked_interior_minimum_and_skips_infinite_values():
+    import math
+    # V-shaped (the actuator's max(P/p_s, M/tau_s) switch) with no value below M = 0.045 (does not close)
+    f = lambda u: math.inf if u < math.log(0.045) else 3.0 + abs(u - math.log(0.075))  # noqa: E731
+    M, v, info = _search(f)
+    assert M == pytest.approx(0.075, rel=0.03) and v < f(math.log(0.1))
+    assert any(not math.isfinite(val) for _, val in info["evaluations"])     # it stepped there, and went on
+    assert len(info["evaluations"]) <= 10 and "xtol" in info["stopped"]
+
+
+def test_scalar_search_stops_on_the_bound_it_is_pushed_against():
+    import math
+    M, _, info = _search(lambda u: -u)                        # falls towards the upper end
+    assert M == pytest.approx(0.1, rel=1e-12) and len(info["evaluations"]) == 3   # limit, a step, a probe
+    M, _, _ = _search(lambda u: u)                            # falls towards the lower end
+    assert M == pytest.approx(0.02, rel=1e-12)
+    M, _, info = _search(lambda u: (u - math.log(0.06)) ** 2, max_evals=4)
+    assert len(info["evaluations"]) == 4 and info["stopped"] == "max_evals = 4"
+
+
+def test_scalar_search_rejects_a_start_outside_its_bounds():
+    from marsflap.explore.optimise import bounded_scalar_search
+    with pytest.raises(ValueError, match="start in"):
+        bounded_scalar_search(lambda u: u, 0.0, 1.0, 2.0)

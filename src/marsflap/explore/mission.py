@@ -90,6 +90,7 @@ def format_budget(rec, actuator=""):
             ("actuator torque density", f"{rec['torque_density_Nm_kg']:.4g} N m/kg" + set_by("torque_density")),
             ("flight time", f"{rec['flight_time_min']:.4g} min"),
             ("AR, k", f"{rec['aspect_ratio']:g}, {rec['reduced_frequency']:g}"),
+            ("tip Mach number M_tip", f"{rec['mach_max']:.4g}"),
             ("elastic fraction eta (flap, pitch)", f"{rec['eta_flap']:g}, {rec['eta_pitch']:g}"),
             ("wing span R", f"{rec['R_m'] * 100:.4g} cm"), ("flapping frequency f", f"{rec['f_Hz']:.4g} Hz"),
             ("shaft power (mean)", f"{rec['P_shaft_W']:.4g} W"),
@@ -119,7 +120,9 @@ def minimise_gross_mass(payload, flight_time, eta=_D["eta"], actuator=_D["actuat
     CasadiIpoptDriver`, which backs off from a design whose budget does not close, where SLSQP stops
     with the error), with analytic total derivatives through both Newton loops.  ``driver`` None:
     SLSQP with a fixed tip Mach number, IPOPT with a free one (a slower tip needs more torque, so the
-    lightest vehicle can lie next to designs that do not close).
+    lightest vehicle can lie next to designs that do not close).  For a free tip Mach number
+    :func:`minimise_gross_mass_tip_speed` (a 1-D search around this fixed-M solve) is faster and
+    robust; ``free_mach=True`` here is the all-at-once formulation (slow: minutes).
 
     ``free_mach``: the tip Mach number is a design variable in (MACH_MIN_DEFAULT, ``mach_max``), the
     user's limit as its upper bound; else it is ``mach_max`` (the paper's equality).  Constraints
@@ -132,35 +135,63 @@ def minimise_gross_mass(payload, flight_time, eta=_D["eta"], actuator=_D["actuat
     InfeasibleMissionError (the message of the grid's centre) when no grid point closes.
     Returns a dict (aspect_ratio, reduced_frequency, mach_max, gross_mass_kg, success, iterations,
     binding (the active limits, :func:`marsflap.explore.optimise.active_limits`), report)."""
-    from ..groups.mission_sizing import InfeasibleMissionError
-    from .optimise import MACH_MIN_DEFAULT, active_limits, add_constraints, design_constraints, training_domain
+    from .optimise import MACH_MIN_DEFAULT
     if free_mach and not MACH_MIN_DEFAULT < mach_max < 1.0:
         raise ValueError(f"mach_max = {mach_max!r} (the tip Mach limit) must lie in ({MACH_MIN_DEFAULT:g}, 1)")
-    opts = dict(options or {})
-    dom = training_domain(opts.get("surrogate", "default"), opts.get("k_convention", "paper"))
-    cons = design_constraints(dom, re_max=dom["Re"][1], max_local_mach=max_local_mach, max_span=max_span,
-                              frequency_range=frequency_range)
+    cons = _mission_constraints(options, max_span, frequency_range, max_local_mach)
     machs = (tuple(np.geomspace(MACH_MIN_DEFAULT, mach_max, 3)[::-1]) if free_mach else (mach_max,))
     if start is None:
-        ARs, ks = np.linspace(*AR_BOUNDS, 3), np.linspace(*K_BOUNDS, 3)
-        best, centre = None, None
-        for M in machs:
-            grid, messages, rec = gross_mass_grid(payload, flight_time, ARs, ks, eta=eta, actuator=actuator,
-                                                  options=options, details=True, mach_max=M, **inputs)
-            centre = centre or messages[1, 1]
-            ok = np.isfinite(grid) & _within(rec, cons)
-            if np.any(ok):
-                i, j = np.unravel_index(np.argmin(np.where(ok, grid, np.inf)), grid.shape)
-                if best is None or grid[i, j] < best[0]:
-                    best = (grid[i, j], (ARs[i], ks[j], M))
-        if best is None:
-            levels = f" x M_max {[round(float(M), 4) for M in machs]}" if free_mach else ""
-            raise InfeasibleMissionError(f"{centre} (and at every point of the AR x k grid "
-                                         f"{[float(a) for a in ARs]} x {[float(k) for k in ks]}{levels}"
-                                         + (" that meets the span and frequency limits)" if len(cons) > 2 else ")"))
-        start = best[1]
+        start = _grid_start(payload, flight_time, machs, cons, eta, actuator, options, **inputs)[0]
     start = tuple(start) + (() if len(start) == 3 else (mach_max,))
-    prob = mission_problem(1, actuator=actuator, **opts)
+    return _minimise_at(payload, flight_time, start, cons, eta, actuator, options, tol, maxiter,
+                        free_mach=free_mach, mach_max=mach_max, driver=driver, **inputs)[0]
+
+
+def _mission_constraints(options, max_span, frequency_range, max_local_mach):
+    """The design constraints of a mission optimisation (:func:`marsflap.explore.optimise.design_constraints`
+    in the training domain of the mission's surrogate and k convention)."""
+    from .optimise import design_constraints, training_domain
+    opts = dict(options or {})
+    dom = training_domain(opts.get("surrogate", "default"), opts.get("k_convention", "paper"))
+    return design_constraints(dom, re_max=dom["Re"][1], max_local_mach=max_local_mach, max_span=max_span,
+                              frequency_range=frequency_range)
+
+
+def _grid_start(payload, flight_time, machs, cons, eta, actuator, options, raise_infeasible=True, **inputs):
+    """The lightest closed point (AR, k, M) of the 3 x 3 AR x k grid at each tip Mach number of ``machs``
+    (:func:`gross_mass_grid`) that meets the span, frequency and local-Mach limits of ``cons``.  Returns
+    (start, {M: lightest grid mass or NaN}); no closed point: InfeasibleMissionError with the message
+    of the grid's centre (``raise_infeasible``), else start None."""
+    from ..groups.mission_sizing import InfeasibleMissionError
+    ARs, ks = np.linspace(*AR_BOUNDS, 3), np.linspace(*K_BOUNDS, 3)
+    best, centre, per_mach = None, None, {}
+    for M in machs:
+        grid, messages, rec = gross_mass_grid(payload, flight_time, ARs, ks, eta=eta, actuator=actuator,
+                                              options=options, details=True, mach_max=M, **inputs)
+        centre = centre or messages[1, 1]
+        ok = np.isfinite(grid) & _within(rec, cons)
+        per_mach[float(M)] = float(np.min(grid[ok])) if np.any(ok) else np.nan
+        if np.any(ok):
+            i, j = np.unravel_index(np.argmin(np.where(ok, grid, np.inf)), grid.shape)
+            if best is None or grid[i, j] < best[0]:
+                best = (grid[i, j], (float(ARs[i]), float(ks[j]), float(M)))
+    if best is None:
+        if not raise_infeasible:
+            return None, per_mach
+        levels = f" x M_tip {[round(float(M), 4) for M in machs]}" if len(machs) > 1 else ""
+        raise InfeasibleMissionError(f"{centre} (and at every point of the AR x k grid "
+                                     f"{[float(a) for a in ARs]} x {[float(k) for k in ks]}{levels}"
+                                     + (" that meets the span and frequency limits)" if len(cons) > 2 else ")"))
+    return best[1], per_mach
+
+
+def _minimise_at(payload, flight_time, start, cons, eta, actuator, options, tol=1e-8, maxiter=50,
+                 free_mach=False, mach_max=0.1, driver=None, **inputs):
+    """One optimisation of the gross mass from ``start`` (AR, k, M); the tip Mach number held at
+    start[2] unless ``free_mach``.  Returns (result dict of :func:`minimise_gross_mass`, the run Problem,
+    the design-variable bounds)."""
+    from .optimise import MACH_MIN_DEFAULT, active_limits, add_constraints
+    prob = mission_problem(1, actuator=actuator, **dict(options or {}))
     bounds = {"aspect_ratio": AR_BOUNDS, "reduced_frequency": K_BOUNDS}
     prob.model.add_design_var("aspect_ratio", lower=AR_BOUNDS[0], upper=AR_BOUNDS[1])
     prob.model.add_design_var("reduced_frequency", lower=K_BOUNDS[0], upper=K_BOUNDS[1])
@@ -184,11 +215,116 @@ def minimise_gross_mass(payload, flight_time, eta=_D["eta"], actuator=_D["actuat
     rec = mission_report(prob)
     binding = active_limits(prob, bounds, cons)
     rec["binding"] = binding
-    return {"aspect_ratio": rec["aspect_ratio"], "reduced_frequency": rec["reduced_frequency"],
-            "mach_max": rec["mach_max"], "gross_mass_kg": rec["gross_mass_kg"], "success": success,
-            "iterations": int(prob.driver.iter_count), "binding": binding, "driver": driver,
-            "constraints": {k: {"lower": lo, "upper": hi, "units": u} for k, (lo, hi, u) in cons.items()},
-            "report": rec}
+    res = {"aspect_ratio": rec["aspect_ratio"], "reduced_frequency": rec["reduced_frequency"],
+           "mach_max": rec["mach_max"], "gross_mass_kg": rec["gross_mass_kg"], "success": success,
+           "iterations": int(prob.driver.iter_count), "binding": binding, "driver": driver,
+           "constraints": {k: {"lower": lo, "upper": hi, "units": u} for k, (lo, hi, u) in cons.items()},
+           "report": rec}
+    return res, prob, bounds
+
+
+def minimise_gross_mass_tip_speed(payload, flight_time, eta=_D["eta"], actuator=_D["actuator"], options=None,
+                                  mach_max=0.1, mach_min=None, max_span=None, frequency_range=None,
+                                  max_local_mach=None, start=None, tol=1e-8, maxiter=50, xtol=0.04,
+                                  max_solves=10, **inputs):
+    """Minimum gross mass of a mission with the tip Mach number chosen in [``mach_min``, ``mach_max``]
+    (default lower end :data:`marsflap.explore.optimise.MACH_MIN_DEFAULT`; ``mach_max`` the user's limit,
+    eq. 8 as an upper bound): a bounded 1-D search over ln M
+    (:func:`marsflap.explore.optimise.bounded_scalar_search`) around the fixed-M optimisation over AR
+    and k (:func:`minimise_gross_mass`, SLSQP on analytic totals).
+
+    Why not one optimisation over (AR, k, M): a slower tip needs more torque (about P/f ~ 1/M), so the
+    torque-sized actuators grow and the lightest vehicle lies next to tip speeds at which the budget does
+    not close: SLSQP stops with the error when it steps there, IPOPT backs off but takes minutes.  And
+    the minimum mass g(M) has kinks (the actuator is sized by max(P/p_s, M/tau_s); the optimum over AR
+    sits on the switch), so the search uses values, not slopes.
+
+    The first solve is at ``mach_max`` from the lightest closed point of the 3 x 3 AR x k grid there
+    (the grid at three lower tip Mach numbers, geometric down to ``mach_min``, where none closes at the
+    limit: the search then starts at the lightest of them; InfeasibleMissionError with the grid centre's
+    message where none closes at any).  A tip Mach number whose fixed-M optimisation does not close
+    (or stops with an analysis error) counts as infinitely heavy and is recorded with its message.
+    Each solve starts from the optimum at the nearest solved tip Mach number.  g is taken to have one
+    minimum in the interval (less aerodynamic power against more torque as the tip slows down).
+    ``xtol``: width in ln M of the final bracket (0.04: M to about +-2 %); ``max_solves``: most
+    fixed-M solves.  ``start`` (AR, k): skip the grid and start at ``mach_max`` there.
+
+    Returns the result dict of :func:`minimise_gross_mass` at the lightest closed point, its
+    ``binding`` with the tip Mach number's bound where that point is on it ('tip Mach number at its
+    limit'), and ``tip_mach``: {mode 'free', limit, lower, chosen, at_limit, gross_mass_at_limit_kg
+    (None where the limit does not close or was not solved), solves, stopped (why), wall_s,
+    evaluations: [{mach_max, gross_mass_kg (None: not closed), aspect_ratio, reduced_frequency,
+    success, message}] in the order solved}."""
+    import math
+    import time
+    from ..groups.mission_sizing import InfeasibleMissionError
+    from .optimise import LIMIT_LABELS, MACH_MIN_DEFAULT, bounded_scalar_search
+    lo_M = MACH_MIN_DEFAULT if mach_min is None else float(mach_min)
+    if not (np.isfinite(mach_max) and 0.0 < lo_M < mach_max < 1.0):
+        raise ValueError(f"mach_max = {mach_max!r} (the tip Mach limit) must lie in ({lo_M:g}, 1) for a chosen "
+                         f"tip speed (its lower end mach_min = {lo_M:g})")
+    if not (xtol > 0 and int(max_solves) >= 1):
+        raise ValueError(f"xtol = {xtol!r} and max_solves = {max_solves!r} must be positive")
+    t0 = time.perf_counter()
+    cons = _mission_constraints(options, max_span, frequency_range, max_local_mach)
+    if start is not None:
+        start = (float(start[0]), float(start[1]), float(mach_max))
+    else:
+        start, _ = _grid_start(payload, flight_time, (mach_max,), cons, eta, actuator, options,
+                               raise_infeasible=False, **inputs)
+        if start is None:
+            lower = tuple(float(M) for M in np.geomspace(lo_M, mach_max, 4)[:-1][::-1])
+            start, _ = _grid_start(payload, flight_time, (float(mach_max),) + lower, cons, eta, actuator,
+                                   options, **inputs)
+    u_lo, u_hi = math.log(lo_M), math.log(mach_max)
+    exact = {u_lo: lo_M, u_hi: float(mach_max), math.log(start[2]): start[2]}
+    solved = {}           # ln M -> evaluation (with '_res' where closed)
+    evaluations = []
+
+    def nearest_design(u):
+        closed = [(abs(v - u), e) for v, e in solved.items() if "_res" in e]
+        if not closed:
+            return start[:2]
+        e = min(closed, key=lambda t: t[0])[1]
+        return (e["aspect_ratio"], e["reduced_frequency"])
+
+    def mass_at(u):
+        M = exact.get(u, math.exp(u))
+        entry = {"mach_max": M, "gross_mass_kg": None, "aspect_ratio": None, "reduced_frequency": None,
+                 "success": False, "message": ""}
+        design = nearest_design(u)
+        try:
+            res, _, _ = _minimise_at(payload, flight_time, (design[0], design[1], M), cons, eta, actuator,
+                                     options, tol, maxiter, **inputs)
+            entry.update(gross_mass_kg=res["gross_mass_kg"], aspect_ratio=res["aspect_ratio"],
+                         reduced_frequency=res["reduced_frequency"], success=res["success"])
+            entry["_res"] = res
+        except (InfeasibleMissionError, om.AnalysisError) as err:
+            entry["message"] = str(err).splitlines()[0] if str(err) else type(err).__name__
+        solved[u] = entry
+        evaluations.append(entry)
+        return np.inf if entry["gross_mass_kg"] is None else entry["gross_mass_kg"]
+
+    u, m, info = bounded_scalar_search(mass_at, u_lo, u_hi, math.log(start[2]), xtol=xtol, max_evals=max_solves)
+    if not np.isfinite(m):
+        raise InfeasibleMissionError(f"{evaluations[0]['message']} (and the optimisation over AR and k closes "
+                                     f"at none of the tip Mach numbers {[round(e['mach_max'], 4) for e in evaluations]})")
+    res = dict(solved[u]["_res"])
+    binding = list(res["binding"])
+    for side, u_b, bound in (("upper", u_hi, mach_max), ("lower", u_lo, lo_M)):
+        if u == u_b:
+            binding.append({"name": "mach_max", "kind": "bound", "side": side, "value": res["mach_max"],
+                            "limit": float(bound), "units": None,
+                            "description": LIMIT_LABELS.get(("mach_max", side), f"tip Mach number at its {side} bound")})
+    res["binding"] = binding
+    res["report"] = dict(res["report"], binding=binding)
+    at_limit = solved.get(u_hi)
+    res["tip_mach"] = {
+        "mode": "free", "limit": float(mach_max), "lower": lo_M, "chosen": res["mach_max"], "at_limit": u == u_hi,
+        "gross_mass_at_limit_kg": None if at_limit is None else at_limit["gross_mass_kg"],
+        "solves": len(evaluations), "stopped": info["stopped"], "wall_s": time.perf_counter() - t0,
+        "evaluations": [{k: v for k, v in e.items() if not k.startswith("_")} for e in evaluations]}
+    return res
 
 
 def _within(rec, cons):
