@@ -207,7 +207,7 @@ def summarise(rows, design_info, time_level, results=RESULTS):
 
     mesh = []
     for lv in MESH_LEVELS:
-        m = [r for r in rows if r["level"] == lv and r["max_courant"] == 1.0
+        m = [r for r in rows if r["study"] == "mesh" and r["level"] == lv and r["max_courant"] == 1.0
              and r["n_periods"] == N_PERIODS and r["status"] == "done"]
         if m:
             mesh.append(m[0])
@@ -222,8 +222,10 @@ def summarise(rows, design_info, time_level, results=RESULTS):
         if all(x["meets_2pct"] for x in verdicts[i:]):
             chosen = v["level"]
             break
-    tsteps = sorted([r for r in rows if r["level"] == time_level and r["n_periods"] == N_PERIODS
-                     and r["status"] == "done"], key=lambda r: -r["max_courant"])
+    # the time-step ladder: the time part and the mesh part's case at the same level (maxCo 1); the
+    # solver-settings variants, also at maxCo 1, are not time steps
+    tsteps = sorted([r for r in rows if r["study"] in ("mesh", "time") and r["level"] == time_level
+                     and r["n_periods"] == N_PERIODS and r["status"] == "done"], key=lambda r: -r["max_courant"])
     tverdicts = []
     for a, b in zip(tsteps[:-1], tsteps[1:]):
         diff = abs(a["CL_mean"] - b["CL_mean"]) / abs(b["CL_mean"])

@@ -189,3 +189,19 @@ def test_a_run_of_one_part_summarises_the_whole_study_and_leaves_the_records(tmp
     studies = {r["study"] for r in read_rows(tmp_path / "rec" / "results.csv")}
     assert {"mesh", "solver", "solver_ncorr1"} <= studies
     assert {p.name: p.read_bytes() for p in (tmp_path / "rec" / "cases").glob("*.json")} == before
+
+
+def test_time_step_table_holds_time_steps_only(tmp_path):
+    """The solver-settings variants (also at maxCo 1 on the medium level) once appeared in the time-step
+    table as 'maxCo 1 -> 1' rows; the table is the maxCo ladder 2 -> 1 -> 0.5 -> 0.25 alone (committed
+    centre records, no OpenFOAM)."""
+    import shutil
+    src = Path(__file__).resolve().parents[2] / "runs/results/resolution_study/AR4_k0.4_Re1225/cases"
+    shutil.copytree(src, tmp_path / "rec" / "cases")
+    mod = load_script("resolution_study")
+    assert mod.main(["--Re", "1225", "--aspect-ratio", "4", "--k", "0.4", "--parts", "time", "--summarise-only",
+                     "--results", str(tmp_path / "rec"), "--out", str(tmp_path / "o")]) == 0
+    summary = json.loads((tmp_path / "rec" / "summary.json").read_text())
+    assert [(v["max_courant"], v["next_smaller"]) for v in summary["time_step"]] == [(2.0, 1.0), (1.0, 0.5),
+                                                                                      (0.5, 0.25)]
+    assert summary["time_step"][1]["rel_change"] == pytest.approx(1.0 - 1.7652 / 1.7958, abs=2e-4)  # vs the smaller step
