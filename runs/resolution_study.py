@@ -56,7 +56,9 @@ from _common import git_commit, sized_design  # noqa: E402
 from marsflap.campaign import records  # noqa: E402
 from marsflap.campaign.grid_convergence import level_triples, observed_order  # noqa: E402
 from marsflap.cfd.case import LEVELS, REFINEMENTS, RunSettings, read_case_meta, write_case  # noqa: E402
-from marsflap.cfd.runner import CaseFailedError, finished_results, run_case  # noqa: E402
+from marsflap.cfd.integrity import finished_results  # noqa: E402
+from marsflap.cfd.runner import run_case  # noqa: E402
+from marsflap.cfd.status import CaseFailedError  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parent / "results" / "resolution_study"
 #: the paper's Appendix A design (10 g, AR 4, k 0.2): its results sit directly in RESULTS

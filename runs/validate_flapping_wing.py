@@ -80,7 +80,9 @@ from marsflap.physics.quasi_steady import cl_translational_dls  # noqa: E402
 from _common import git_commit  # noqa: E402
 from marsflap.cfd.case import LEVELS, RunSettings, mesh_layout, write_case  # noqa: E402
 from marsflap.cfd.design import FlappingDesign, InsectKinematics  # noqa: E402
-from marsflap.cfd.runner import CaseFailedError, finished_results, run_case  # noqa: E402
+from marsflap.cfd.integrity import finished_results  # noqa: E402
+from marsflap.cfd.runner import run_case  # noqa: E402
+from marsflap.cfd.status import CaseFailedError  # noqa: E402
 
 ROOT = HERE.parent
 RESULTS = HERE / "results" / "validation"

@@ -58,7 +58,9 @@ from _common import git_commit  # noqa: E402
 from marsflap.campaign.grid_convergence import observed_order  # noqa: E402
 from marsflap.cfd.case import LEVELS, RunSettings, read_case_meta, write_case  # noqa: E402
 from marsflap.cfd.design import BetaPlanform, FlappingDesign, LiNabawyKinematics  # noqa: E402
-from marsflap.cfd.runner import CaseFailedError, finished_results, run_case  # noqa: E402
+from marsflap.cfd.integrity import finished_results  # noqa: E402
+from marsflap.cfd.runner import run_case  # noqa: E402
+from marsflap.cfd.status import CaseFailedError  # noqa: E402
 
 ROOT = HERE.parent
 RESULTS = HERE / "results" / "validation"

@@ -26,7 +26,7 @@ from marsflap.components.navier_stokes_verification import NavierStokesVerificat
 from marsflap.groups.problem import build_problem  # noqa: E402
 from marsflap.cfd.case import LEVELS, recorded_level  # noqa: E402
 from marsflap.cfd.plots import plot_flow_slice, plot_lift_history  # noqa: E402
-from marsflap.cfd.runner import finished_results  # noqa: E402
+from marsflap.cfd.integrity import finished_results  # noqa: E402
 from marsflap.surrogate import registry  # noqa: E402
 
 HERE = Path(__file__).resolve().parent

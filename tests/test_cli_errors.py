@@ -356,7 +356,7 @@ def _row_busy(tmp_path):
 
 def _row_stale_pid(tmp_path):
     from marsflap.cfd.case import write_json_atomic
-    from marsflap.cfd.runner import STATUS_FILE
+    from marsflap.cfd.status import STATUS_FILE
     case = _written_case(tmp_path)
     dead = subprocess.Popen([sys.executable, "-c", "pass"])
     dead.wait()

@@ -114,7 +114,8 @@ def _field(path):
 @pytest.fixture(scope="module")
 def tiny_edges_mesh(tmp_path_factory):
     require_openfoam()
-    from marsflap.cfd.runner import foam_environment, mesh_case
+    from marsflap.cfd.openfoam_env import foam_environment
+    from marsflap.cfd.runner import mesh_case
     case = tmp_path_factory.mktemp("edges") / "tiny_edges2"
     meta = write_case(paper_like(), case, RunSettings(level="tiny", n_periods=2,
                                                       refinement="edges2"))

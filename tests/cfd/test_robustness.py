@@ -21,9 +21,11 @@ from marsflap.cfd.case import (CASE_FILE, LOCK_FILE, CaseBusyError, RunSettings,
                                   read_case_meta, write_case, write_json_atomic)
 from marsflap.cfd.cli import main as ns_main
 from marsflap.cfd.reader import summarise
-from marsflap.cfd.runner import (RESULTS_FILE, STATUS_FILE, Progress, case_state,
-                                    check_results, finished_results, process_group_members,
-                                    read_status, run_case, write_results)
+from marsflap.cfd.integrity import RESULTS_FILE, check_results, finished_results, write_results
+from marsflap.cfd.processes import process_group_members
+from marsflap.cfd.progress import Progress
+from marsflap.cfd.runner import case_state, run_case
+from marsflap.cfd.status import STATUS_FILE, read_status
 from marsflap.cfd.testing import require_openfoam
 
 from test_case_writer import paper_like
@@ -533,7 +535,7 @@ def test_legacy_results_are_recomputed_not_called_stale(finished):
 
 
 def test_stripping_the_integrity_block_does_not_make_a_legacy_file(finished):
-    from marsflap.cfd.runner import _set_status
+    from marsflap.cfd.status import _set_status
     _set_status(finished, "done", results_sha256=_no_nan_json(finished / RESULTS_FILE)[
         "integrity"]["results"])                             # as run_case records it
     p = finished / RESULTS_FILE

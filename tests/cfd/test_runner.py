@@ -6,9 +6,11 @@ import time
 import pytest
 
 from marsflap.cfd.case import RunSettings, write_case
-from marsflap.cfd.runner import (RESULTS_FILE, STATUS_FILE, CaseFailedError,
-                                    OpenFOAMNotFoundError, courant_watch, find_openfoam,
-                                    foam_environment, run_case)
+from marsflap.cfd.integrity import RESULTS_FILE
+from marsflap.cfd.openfoam_env import OpenFOAMNotFoundError, find_openfoam, foam_environment
+from marsflap.cfd.runner import run_case
+from marsflap.cfd.status import STATUS_FILE, CaseFailedError
+from marsflap.cfd.tool_runs import courant_watch
 from marsflap.cfd.testing import require_openfoam
 
 from test_case_writer import paper_like
@@ -75,11 +77,11 @@ def test_wall_time_limit(tmp_path):
 
 def test_runaway_courant_stops_the_solver(tmp_path, monkeypatch):
     require_openfoam()
-    import marsflap.cfd.runner as runner
+    import marsflap.cfd.tool_runs as tool_runs
 
     # a real run, stopped by the log watcher: the runaway limit is lowered below what the
     # tiny case reaches, so the watcher must kill pimpleFoam and report the cause
-    monkeypatch.setattr(runner, "COURANT_RUNAWAY", 0.3)
+    monkeypatch.setattr(tool_runs, "COURANT_RUNAWAY", 0.3)
     case = tmp_path / "runaway"
     write_case(paper_like(), case, RunSettings(level="tiny", n_periods=2))
     t0 = time.monotonic()

@@ -2,6 +2,7 @@
 the same objects as ``marsflap.cfd`` and warns; ``python -m marsflap.solver`` still runs."""
 
 import importlib
+import pkgutil
 import subprocess
 import sys
 import warnings
@@ -33,7 +34,8 @@ def test_every_submodule_is_the_cfd_module_itself():
         import marsflap.solver.runner as old_runner
         from marsflap.solver.case import RunSettings, write_case
         from marsflap.solver.design import design_from_sizing
-    assert set(old.SUBMODULES) == {"case", "design", "runner", "reader", "plots", "cli", "testing"}
+    cfd_modules = {m.name for m in pkgutil.iter_modules(marsflap.cfd.__path__)} - {"__main__"}
+    assert set(old.SUBMODULES) == cfd_modules
     for name in old.SUBMODULES:
         new = importlib.import_module(f"marsflap.cfd.{name}")
         assert sys.modules[f"marsflap.solver.{name}"] is new, name
@@ -49,8 +51,8 @@ def test_a_monkeypatch_through_the_old_path_reaches_the_new_one(monkeypatch):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DeprecationWarning)
         old = _fresh_import()
-    monkeypatch.setattr(old.runner, "openfoam_available", lambda: (False, "patched"))
-    assert marsflap.cfd.runner.openfoam_available() == (False, "patched")
+    monkeypatch.setattr(old.openfoam_env, "openfoam_available", lambda: (False, "patched"))
+    assert marsflap.cfd.openfoam_env.openfoam_available() == (False, "patched")
 
 
 def test_python_m_marsflap_solver_still_runs_the_ns_commands():

@@ -10,7 +10,7 @@ import openmdao.api as om
 import pytest
 
 from marsflap.components.navier_stokes_verification import NavierStokesVerification
-from marsflap.cfd.runner import RESULTS_FILE
+from marsflap.cfd.integrity import RESULTS_FILE
 from marsflap.cfd.testing import require_openfoam
 
 os.environ.setdefault("OPENMDAO_REPORTS", "0")

@@ -5,9 +5,10 @@
 from marsflap.cfd.case import LEVELS, CaseBusyError, RunSettings, write_case
 from marsflap.cfd.design import (FlappingDesign, InsectKinematics, PaperKinematics,
                                     RevolvingKinematics, design_from_sizing)
-from marsflap.cfd.runner import (CaseFailedError, CaseInterruptedError, OpenFOAMNotFoundError,
-                                    case_state, check_results, finished_results,
-                                    openfoam_available, run_case)
+from marsflap.cfd.integrity import check_results, finished_results
+from marsflap.cfd.openfoam_env import OpenFOAMNotFoundError, openfoam_available
+from marsflap.cfd.runner import case_state, run_case
+from marsflap.cfd.status import CaseFailedError, CaseInterruptedError
 
 __all__ = ["LEVELS", "RunSettings", "write_case", "FlappingDesign", "PaperKinematics",
            "RevolvingKinematics", "InsectKinematics", "design_from_sizing", "CaseFailedError",

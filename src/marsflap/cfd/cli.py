@@ -74,9 +74,11 @@ def handle_ns(args, prog="marsflap ns"):
     command)."""
     from marsflap.cfd.case import RunSettings, json_text, read_case_meta, write_case
     from marsflap.cfd.design import design_from_sizing
-    from marsflap.cfd.runner import (CaseBusyError, CaseFailedError, CaseInterruptedError,
-                                        OpenFOAMNotFoundError, case_state, check_results,
-                                        run_case)
+    from marsflap.cfd.case import CaseBusyError
+    from marsflap.cfd.integrity import check_results
+    from marsflap.cfd.openfoam_env import OpenFOAMNotFoundError
+    from marsflap.cfd.runner import case_state, run_case
+    from marsflap.cfd.status import CaseFailedError, CaseInterruptedError
 
     try:
         if args.ns_command == "run":

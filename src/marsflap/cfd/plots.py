@@ -25,7 +25,7 @@ def _mpl():
 def plot_lift_history(case_dir, path, title="", cl_reference=None):
     """C_L(t) over t/T with the period means; writes a PNG to ``path``."""
     from marsflap.cfd.reader import load_histories
-    from marsflap.cfd.runner import finished_results
+    from marsflap.cfd.integrity import finished_results
 
     plt = _mpl()
     h = load_histories(case_dir)
@@ -57,7 +57,7 @@ def _cell_data(case_dir):
     """Cell centres and volumes of the undeformed mesh (wing frame)."""
     from foamlib import FoamFieldFile
 
-    from marsflap.cfd.runner import foam_environment
+    from marsflap.cfd.openfoam_env import foam_environment
 
     case_dir = Path(case_dir)
     if not (case_dir / "0" / "C").exists() or not (case_dir / "0" / "V").exists():
@@ -150,7 +150,7 @@ def _written_times(case_dir):
 
 def _reconstruct(case_dir):
     """reconstructPar a parallel run's written fields (log in log.reconstructPar)."""
-    from marsflap.cfd.runner import foam_environment
+    from marsflap.cfd.openfoam_env import foam_environment
 
     with open(Path(case_dir) / "log.reconstructPar", "w") as fh:
         subprocess.run(["reconstructPar"], cwd=case_dir, env=foam_environment(), stdout=fh,

@@ -1,9 +1,12 @@
 """Is a process alive, and is it still the same process?  For the case lock (``case.py``: the
 holder a refused run names) and the runner's status machine (``runner.py``: a dead runner or solver
-left behind).  On Linux the start time in ``/proc/<pid>/stat`` tells a reused PID from the original
+left behind); and the stop of a process group (a tool's, ``tool_runs.py``, or one a dead runner
+orphaned).  On Linux the start time in ``/proc/<pid>/stat`` tells a reused PID from the original
 and a zombie from a live process; elsewhere ``os.kill(pid, 0)``."""
 
 import os
+import signal
+import time
 from pathlib import Path
 
 
@@ -33,3 +36,40 @@ def process_alive(pid, start=None):
             return True
         return True
     return start is None or now == start
+
+
+def process_group_members(pgid):
+    """PIDs of the live (not zombie) processes in process group ``pgid`` (from /proc)."""
+    out = []
+    for d in Path("/proc").iterdir():
+        if not d.name.isdigit():
+            continue
+        try:
+            stat = (d / "stat").read_text()
+        except OSError:
+            continue
+        fields = stat[stat.rindex(")") + 2:].split()
+        if fields[0] != "Z" and int(fields[2]) == int(pgid):
+            out.append(int(d.name))
+    return out
+
+
+def _stop_group(pgid, grace=10.0):
+    """SIGTERM, then after ``grace`` s SIGKILL, whatever of process group ``pgid`` is left (an
+    mpirun's ranks, a tool the runner's death orphaned)."""
+    if not process_group_members(pgid):
+        return
+    try:
+        os.killpg(pgid, signal.SIGTERM)
+    except ProcessLookupError:
+        return
+    t_end = time.monotonic() + grace
+    while process_group_members(pgid) and time.monotonic() < t_end:
+        time.sleep(0.1)
+    if process_group_members(pgid):
+        try:
+            os.killpg(pgid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        while process_group_members(pgid):
+            time.sleep(0.05)

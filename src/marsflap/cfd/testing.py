@@ -3,7 +3,7 @@ machine, but fail when the environment variable CI is set (CI installs OpenFOAM,
 
 import os
 
-from marsflap.cfd.runner import openfoam_available
+from marsflap.cfd.openfoam_env import openfoam_available
 
 
 def require_openfoam():

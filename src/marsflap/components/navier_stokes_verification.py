@@ -34,9 +34,11 @@ from openmdao.utils.om_warnings import issue_warning
 from marsflap.physics import waveforms
 from marsflap.cfd.case import LEVELS, CaseBusyError, RunSettings, write_case
 from marsflap.cfd.design import design_from_sizing
-from marsflap.cfd.runner import (RESULTS_FILE, CaseInterruptedError, _Signalled,
-                                    check_results, check_wall_time_limit, finished_results,
-                                    openfoam_available, read_status, signals_raise)
+from marsflap.cfd.integrity import RESULTS_FILE, check_results, finished_results
+from marsflap.cfd.openfoam_env import openfoam_available
+from marsflap.cfd.runner import check_wall_time_limit
+from marsflap.cfd.signals import _Signalled, signals_raise
+from marsflap.cfd.status import CaseInterruptedError, read_status
 
 
 def _check_wall_time_limit(name, value):
