@@ -29,7 +29,8 @@ os.environ.setdefault("OPENMDAO_REPORTS", "0")
 
 from _common import sized_design  # noqa: E402
 
-from marsflap.cfd.case import LEVELS, RunSettings, write_case  # noqa: E402
+from marsflap.cfd.case import write_case  # noqa: E402
+from marsflap.cfd.settings import LEVELS, RunSettings  # noqa: E402
 from marsflap.cfd.runner import run_case  # noqa: E402
 
 RESULTS = HERE / "results"

@@ -25,7 +25,7 @@ os.environ.setdefault("OPENMDAO_REPORTS", "0")
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # runs/_common.py: run-script tooling
 from _common import git_commit, parse_stop_at  # noqa: E402,F401
-from marsflap.cfd.case import LEVELS, recorded_level  # noqa: E402
+from marsflap.cfd.settings import LEVELS, recorded_level  # noqa: E402
 from marsflap.campaign.database import run_ns_database  # noqa: E402
 
 HERE = Path(__file__).resolve().parent

@@ -30,7 +30,7 @@ the observed order and the grid convergence index (Celik et al. 2008) of <CL>, C
 for every three consecutive mesh levels (``marsflap.campaign.grid_convergence``).
 
 ``--refinement edges`` (or ``edges2``) runs every case with one (two) further refinement levels in
-thin regions around the leading edge, trailing edge and tip (``marsflap.cfd.case.REFINEMENTS``) on
+thin regions around the leading edge, trailing edge and tip (``marsflap.cfd.settings.REFINEMENTS``) on
 the same background levels; its results go to the design's folder name with ``_edges`` (``_edges2``)
 appended, so they sit beside the uniform study of the same design.
 
@@ -55,7 +55,8 @@ from _common import git_commit, sized_design  # noqa: E402
 
 from marsflap.campaign import records  # noqa: E402
 from marsflap.campaign.grid_convergence import level_triples, observed_order  # noqa: E402
-from marsflap.cfd.case import LEVELS, REFINEMENTS, RunSettings, read_case_meta, write_case  # noqa: E402
+from marsflap.cfd.case import read_case_meta, write_case  # noqa: E402
+from marsflap.cfd.settings import LEVELS, REFINEMENTS, RunSettings  # noqa: E402
 from marsflap.cfd.integrity import finished_results  # noqa: E402
 from marsflap.cfd.runner import run_case  # noqa: E402
 from marsflap.cfd.status import CaseFailedError  # noqa: E402

@@ -78,7 +78,9 @@ from resolution_study import read_record, write_record  # noqa: E402
 from marsflap.physics.quasi_steady import cl_translational_dls  # noqa: E402
 
 from _common import git_commit  # noqa: E402
-from marsflap.cfd.case import LEVELS, RunSettings, mesh_layout, write_case  # noqa: E402
+from marsflap.cfd.case import write_case  # noqa: E402
+from marsflap.cfd.mesh_layout import mesh_layout  # noqa: E402
+from marsflap.cfd.settings import LEVELS, RunSettings  # noqa: E402
 from marsflap.cfd.design import FlappingDesign, InsectKinematics  # noqa: E402
 from marsflap.cfd.integrity import finished_results  # noqa: E402
 from marsflap.cfd.runner import run_case  # noqa: E402
@@ -192,7 +194,7 @@ def estimate_comparison(d, reference=REFERENCE):
 # cost model
 # ------------------------------------------------------------------------------------------
 def estimated_cells(d, level):
-    """Cells of the case at ``level`` (``marsflap.cfd.case.cell_count`` of its mesh layout, which
+    """Cells of the case at ``level`` (``marsflap.cfd.mesh_layout.cell_count`` of its mesh layout, which
     matches checkMesh exactly on the recorded study)."""
     return mesh_layout(d, LEVELS[level]).cells
 

@@ -56,7 +56,8 @@ from validate_flapping_wing import cost_estimate, estimated_cells  # noqa: E402
 
 from _common import git_commit  # noqa: E402
 from marsflap.campaign.grid_convergence import observed_order  # noqa: E402
-from marsflap.cfd.case import LEVELS, RunSettings, read_case_meta, write_case  # noqa: E402
+from marsflap.cfd.case import read_case_meta, write_case  # noqa: E402
+from marsflap.cfd.settings import LEVELS, RunSettings  # noqa: E402
 from marsflap.cfd.design import BetaPlanform, FlappingDesign, LiNabawyKinematics  # noqa: E402
 from marsflap.cfd.integrity import finished_results  # noqa: E402
 from marsflap.cfd.runner import run_case  # noqa: E402

@@ -35,7 +35,8 @@ from pathlib import Path
 
 import numpy as np
 
-from marsflap.cfd.case import LEVELS, RunSettings, write_case
+from marsflap.cfd.case import write_case
+from marsflap.cfd.settings import LEVELS, RunSettings
 from marsflap.cfd.design import FlappingDesign, RevolvingKinematics
 from marsflap.cfd.reader import load_histories
 from marsflap.cfd.runner import run_case

@@ -24,7 +24,7 @@ os.environ.setdefault("OPENMDAO_REPORTS", "0")
 
 from marsflap.components.navier_stokes_verification import NavierStokesVerification  # noqa: E402
 from marsflap.groups.problem import build_problem  # noqa: E402
-from marsflap.cfd.case import LEVELS, recorded_level  # noqa: E402
+from marsflap.cfd.settings import LEVELS, recorded_level  # noqa: E402
 from marsflap.cfd.plots import plot_flow_slice, plot_lift_history  # noqa: E402
 from marsflap.cfd.integrity import finished_results  # noqa: E402
 from marsflap.surrogate import registry  # noqa: E402

@@ -355,7 +355,7 @@ def _row_busy(tmp_path):
 
 
 def _row_stale_pid(tmp_path):
-    from marsflap.cfd.case import write_json_atomic
+    from marsflap.cfd.json_files import write_json_atomic
     from marsflap.cfd.status import STATUS_FILE
     case = _written_case(tmp_path)
     dead = subprocess.Popen([sys.executable, "-c", "pass"])

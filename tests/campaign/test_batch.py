@@ -11,7 +11,7 @@ from marsflap.api import size_design
 from marsflap.campaign import batch, records
 from marsflap.campaign.batch import Case, make_executor, max_concurrency, run_batch
 from marsflap.campaign.designs import designs_from_cases
-from marsflap.cfd.case import RunSettings
+from marsflap.cfd.settings import RunSettings
 from marsflap.cfd.testing import require_openfoam
 
 CASES = [{"mass": 0.01, "aspect_ratio": 4.0, "reduced_frequency": 0.2},

@@ -64,7 +64,7 @@ def test_interleaved_order_spans_the_domain_early():
 
 def _fake_record(cid, ar, k, re, status="done", cl=1.0):
     d = designs.grid_design(ar, k, re)
-    from marsflap.cfd.case import RunSettings
+    from marsflap.cfd.settings import RunSettings
     rec = {"case_id": cid, "aspect_ratio": ar, "reduced_frequency": k, "Re": re, "status": status,
            "design": d.to_dict(), "settings": RunSettings(level="tiny", n_periods=2).to_dict(),
            "case_dir": d.case_name()}
@@ -185,7 +185,7 @@ def test_resume_from_committed_records_without_case_dirs(tmp_path):
     s2 = database.run_ns_database(tmp_path / "r", tmp_path / "c", level="coarse", n_periods=2,
                                    case_ids=["AR0_k0_Re0"], limit=0)
     assert s2["pending"] == 1 and s2["to_run"] == 0 and s2["skipped_failed"] == []
-    from marsflap.cfd.case import RunSettings
+    from marsflap.cfd.settings import RunSettings
     assert not records.same_settings(RunSettings(level="coarse").to_dict(), RunSettings())
 
 

@@ -13,7 +13,7 @@ import pytest
 from marsflap.campaign import records
 from marsflap.campaign.database import dataset_from_records, load_records, write_dataset
 from marsflap.campaign.designs import grid_design
-from marsflap.cfd.case import RunSettings
+from marsflap.cfd.settings import RunSettings
 from marsflap.surrogate.dataset import Dataset
 from marsflap.surrogate.registry import model_directory
 

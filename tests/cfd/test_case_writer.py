@@ -8,8 +8,10 @@ import pytest
 from foamlib import FoamFile
 
 from marsflap.physics import waveforms
-from marsflap.cfd.case import (CASE_FILE, LEVELS, RunSettings, mesh_layout, motion_table,
-                                  write_case)
+from marsflap.cfd.case import CASE_FILE, write_case
+from marsflap.cfd.dictionaries import motion_table
+from marsflap.cfd.mesh_layout import mesh_layout
+from marsflap.cfd.settings import LEVELS, RunSettings
 from marsflap.cfd.design import FlappingDesign, design_from_sizing
 
 
@@ -162,7 +164,7 @@ def test_revolving_kinematics_rates_and_start():
 
 
 def test_recorded_level_reads_the_resolution_studys_choice(tmp_path):
-    from marsflap.cfd.case import recorded_level
+    from marsflap.cfd.settings import recorded_level
     assert recorded_level(tmp_path / "none.json") == RunSettings().level
     (tmp_path / "s.json").write_text('{"chosen_level": "coarse"}')
     assert recorded_level(tmp_path / "s.json") == "coarse"

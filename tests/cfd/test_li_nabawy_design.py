@@ -8,7 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from marsflap.cfd.case import LEVELS, mesh_layout
+from marsflap.cfd.mesh_layout import mesh_layout
+from marsflap.cfd.settings import LEVELS
 from marsflap.cfd.design import (BetaPlanform, FlappingDesign, InsectKinematics, LiNabawyKinematics,
                                  design_from_sizing)
 from marsflap.physics.wing import beta_chord_distribution, beta_planform_parameters

@@ -13,8 +13,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from marsflap.cfd.case import (EDGE_HALF_WIDTH, LEVELS, N_REFINE, RunSettings, cell_count,
-                                  mesh_layout, write_case)
+from marsflap.cfd.case import write_case
+from marsflap.cfd.mesh_layout import EDGE_HALF_WIDTH, N_REFINE, cell_count, mesh_layout
+from marsflap.cfd.settings import LEVELS, RunSettings
 from marsflap.cfd.testing import require_openfoam
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))

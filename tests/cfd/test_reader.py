@@ -4,7 +4,8 @@
 import numpy as np
 import pytest
 
-from marsflap.cfd.case import RunSettings, write_case
+from marsflap.cfd.case import write_case
+from marsflap.cfd.settings import RunSettings
 from marsflap.cfd.reader import ResultsError, read_force_history, summarise
 from marsflap.cfd.case import read_case_meta
 

@@ -17,8 +17,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from marsflap.cfd.case import (CASE_FILE, LOCK_FILE, CaseBusyError, RunSettings, case_lock,
-                                  read_case_meta, write_case, write_json_atomic)
+from marsflap.cfd.case import CASE_FILE, read_case_meta, write_case
+from marsflap.cfd.json_files import write_json_atomic
+from marsflap.cfd.locks import LOCK_FILE, CaseBusyError, case_lock
+from marsflap.cfd.settings import RunSettings
 from marsflap.cfd.cli import main as ns_main
 from marsflap.cfd.reader import summarise
 from marsflap.cfd.integrity import RESULTS_FILE, check_results, finished_results, write_results
@@ -169,7 +171,7 @@ def test_refusal_names_a_holder_that_has_not_yet_written_its_pid(tmp_path, monke
         gone.wait()
         stale = f"{gone.pid}\n"
     # a generous bound, so that the test checks the wait and not the machine's load
-    monkeypatch.setattr("marsflap.cfd.case.HOLDER_PID_WAIT", 10.0, raising=False)
+    monkeypatch.setattr("marsflap.cfd.locks.HOLDER_PID_WAIT", 10.0, raising=False)
     holder = subprocess.Popen([sys.executable, "-c", _SLOW_HOLDER, str(case / LOCK_FILE), stale],
                               stdout=subprocess.PIPE, text=True, env=_env())
     try:
@@ -204,7 +206,7 @@ def test_a_holder_that_is_letting_go_hands_over_the_lock(tmp_path, monkeypatch):
     """Between emptying the file and unlocking, the holder is not reported: the lock is taken."""
     case = tmp_path / "case"
     case.mkdir()
-    monkeypatch.setattr("marsflap.cfd.case.HOLDER_PID_WAIT", 10.0, raising=False)
+    monkeypatch.setattr("marsflap.cfd.locks.HOLDER_PID_WAIT", 10.0, raising=False)
     holder = subprocess.Popen([sys.executable, "-c", _LEAVING_HOLDER, str(case / LOCK_FILE)],
                               stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=_env())
     try:
@@ -220,7 +222,7 @@ def test_a_holder_that_is_letting_go_hands_over_the_lock(tmp_path, monkeypatch):
 
 def test_refusal_of_a_holder_that_never_writes_a_pid_is_prompt(tmp_path):
     """A foreign flock holder (no PID ever written) is refused within HOLDER_PID_WAIT, as unknown."""
-    from marsflap.cfd.case import HOLDER_PID_WAIT
+    from marsflap.cfd.locks import HOLDER_PID_WAIT
     case = tmp_path / "case"
     case.mkdir()
     holder = subprocess.Popen(

@@ -5,7 +5,8 @@ import time
 
 import pytest
 
-from marsflap.cfd.case import RunSettings, write_case
+from marsflap.cfd.case import write_case
+from marsflap.cfd.settings import RunSettings
 from marsflap.cfd.integrity import RESULTS_FILE
 from marsflap.cfd.openfoam_env import OpenFOAMNotFoundError, find_openfoam, foam_environment
 from marsflap.cfd.runner import run_case

@@ -32,7 +32,8 @@ def test_every_submodule_is_the_cfd_module_itself():
         warnings.simplefilter("ignore", DeprecationWarning)
         old = _fresh_import()
         import marsflap.solver.runner as old_runner
-        from marsflap.solver.case import RunSettings, write_case
+        from marsflap.solver.case import write_case
+        from marsflap.solver.settings import RunSettings
         from marsflap.solver.design import design_from_sizing
     cfd_modules = {m.name for m in pkgutil.iter_modules(marsflap.cfd.__path__)} - {"__main__"}
     assert set(old.SUBMODULES) == cfd_modules
@@ -41,7 +42,7 @@ def test_every_submodule_is_the_cfd_module_itself():
         assert sys.modules[f"marsflap.solver.{name}"] is new, name
         assert getattr(old, name) is new, name
     assert old_runner is marsflap.cfd.runner
-    assert RunSettings is marsflap.cfd.case.RunSettings and write_case is marsflap.cfd.case.write_case
+    assert RunSettings is marsflap.cfd.settings.RunSettings and write_case is marsflap.cfd.case.write_case
     assert design_from_sizing is marsflap.cfd.design.design_from_sizing
     for name in marsflap.cfd.__all__:          # the package-level names too
         assert getattr(old, name) is getattr(marsflap.cfd, name), name

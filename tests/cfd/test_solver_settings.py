@@ -7,7 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from marsflap.cfd.case import SOLVER_DEFAULTS, RunSettings, write_case
+from marsflap.cfd.case import write_case
+from marsflap.cfd.settings import SOLVER_DEFAULTS, RunSettings
 from marsflap.campaign.records import same_settings
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))

@@ -6,7 +6,7 @@ import json
 from marsflap.campaign import records
 from marsflap.campaign.database import write_dataset
 from marsflap.campaign.designs import grid_design
-from marsflap.cfd.case import RunSettings
+from marsflap.cfd.settings import RunSettings
 from marsflap.surrogate import grid
 
 from script_loader import load_script

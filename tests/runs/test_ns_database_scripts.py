@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from marsflap.cfd.case import RunSettings
+from marsflap.cfd.settings import RunSettings
 from marsflap.cfd.testing import require_openfoam
 from marsflap.campaign import database, designs
 from marsflap.surrogate import grid, registry

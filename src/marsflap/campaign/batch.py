@@ -54,7 +54,8 @@ class Case:
 def ns_case_task(design_dict, settings_dict, case_dir, n_procs=1, wall_time_limit=3600.0):
     """Write and run one case (on whatever process the executor picks); never raises for a failed
     case.  Returns {results (None when it failed), error, solver_version, start, end, worker_pid}."""
-    from marsflap.cfd.case import RunSettings, write_case
+    from marsflap.cfd.case import write_case
+    from marsflap.cfd.settings import RunSettings
     from marsflap.cfd.design import FlappingDesign
     from marsflap.cfd.runner import run_case
     out = {"results": None, "error": None, "solver_version": "", "start": time.time(),

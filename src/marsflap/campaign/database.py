@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from marsflap.physics import waveforms
-from marsflap.cfd.case import LEVELS, RunSettings
+from marsflap.cfd.settings import LEVELS, RunSettings
 from marsflap.surrogate import grid
 from marsflap.surrogate.dataset import Dataset
 

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from marsflap.cfd.case import RunSettings
+from marsflap.cfd.settings import RunSettings
 from marsflap.cfd.design import design_from_sized_dict as sized_design
 from marsflap.surrogate import grid
 from marsflap.surrogate.dataset import Dataset

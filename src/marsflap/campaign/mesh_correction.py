@@ -63,7 +63,7 @@ from pathlib import Path
 
 import numpy as np
 
-from marsflap.cfd.case import LEVELS
+from marsflap.cfd.settings import LEVELS
 
 from . import records as rec_mod
 from .grid_convergence import observed_order
@@ -107,7 +107,7 @@ class Ladder:
     """The recorded means of one resolution study at one (AR, k, Re) point, coarse to fine."""
 
     study: str                  #: folder name under the results root
-    family: str                 #: 'uniform', 'edges' or 'edges2' (marsflap.cfd.case.REFINEMENTS)
+    family: str                 #: 'uniform', 'edges' or 'edges2' (marsflap.cfd.settings.REFINEMENTS)
     aspect_ratio: float
     k: float                    #: nominal reduced frequency (the grid's coordinate, paper eq. 13)
     Re: float

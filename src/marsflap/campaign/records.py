@@ -10,7 +10,7 @@ and read by :func:`read_record`, which validates it and names the file in any er
   record migrated from a resolution-study record, which did not keep it); ``point``: the campaign's
   coordinates of the case (grid: aspect_ratio, reduced_frequency, Re; sized design: its inputs and
   the surrogate's CL) -- free-form numbers;
-* ``settings``: :meth:`marsflap.cfd.case.RunSettings.to_dict`;
+* ``settings``: :meth:`marsflap.cfd.settings.RunSettings.to_dict`;
 * ``solver``: {name, version} provenance (OpenFOAM version from the pimpleFoam log);
 * ``means``: cycle means per averaging window (:data:`WINDOWS`): 'periods-2-n' (periods 2..n,
   marsflap's window) and 'first-two-periods' (the paper's eq. 2, start-up included; <CL>, and since
@@ -333,7 +333,7 @@ def same_settings(recorded, settings):
     added to RunSettings later, such as ``extend_to``, take their defaults)."""
     import dataclasses
 
-    from marsflap.cfd.case import RunSettings
+    from marsflap.cfd.settings import RunSettings
     names = {f.name for f in dataclasses.fields(RunSettings)}
     try:
         old = RunSettings(**{k: v for k, v in (recorded or {}).items() if k in names})

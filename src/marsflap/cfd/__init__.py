@@ -2,12 +2,14 @@
 (:mod:`.case`), running (:mod:`.runner`), reading back (:mod:`.reader`) and the shell commands
 (:mod:`.cli`).  See docs/openfoam.md for installing OpenFOAM and pointing marsflap at it."""
 
-from marsflap.cfd.case import LEVELS, CaseBusyError, RunSettings, write_case
+from marsflap.cfd.case import write_case
 from marsflap.cfd.design import (FlappingDesign, InsectKinematics, PaperKinematics,
                                     RevolvingKinematics, design_from_sizing)
 from marsflap.cfd.integrity import check_results, finished_results
+from marsflap.cfd.locks import CaseBusyError
 from marsflap.cfd.openfoam_env import OpenFOAMNotFoundError, openfoam_available
 from marsflap.cfd.runner import case_state, run_case
+from marsflap.cfd.settings import LEVELS, RunSettings
 from marsflap.cfd.status import CaseFailedError, CaseInterruptedError
 
 __all__ = ["LEVELS", "RunSettings", "write_case", "FlappingDesign", "PaperKinematics",

@@ -29,7 +29,7 @@ def add_ns_parser(subparsers):
 
 
 def _fill_subcommands(sub):
-    from marsflap.cfd.case import RunSettings
+    from marsflap.cfd.settings import RunSettings
 
     defaults = RunSettings()     # one source for the defaults (docs/openfoam.md states them)
     run = sub.add_parser("run", help="mesh and solve a written case (a finished case is read back)")
@@ -72,9 +72,11 @@ def handle_ns(args, prog="marsflap ns"):
     """Run one ``ns`` subcommand; return the process exit code (0 ok, 1 failed, 2 bad input).  Errors
     are one line on stderr, ``<prog>: error: ...`` (``marsflap COMMAND: error:`` as every marsflap
     command)."""
-    from marsflap.cfd.case import RunSettings, json_text, read_case_meta, write_case
+    from marsflap.cfd.case import read_case_meta, write_case
+    from marsflap.cfd.json_files import json_text
+    from marsflap.cfd.settings import RunSettings
     from marsflap.cfd.design import design_from_sizing
-    from marsflap.cfd.case import CaseBusyError
+    from marsflap.cfd.locks import CaseBusyError
     from marsflap.cfd.integrity import check_results
     from marsflap.cfd.openfoam_env import OpenFOAMNotFoundError
     from marsflap.cfd.runner import case_state, run_case

@@ -10,7 +10,8 @@ import hashlib
 import json
 from pathlib import Path
 
-from marsflap.cfd.case import CASE_FILE, json_text, read_case_meta, read_json, write_json_atomic
+from marsflap.cfd.case import CASE_FILE, read_case_meta
+from marsflap.cfd.json_files import json_text, read_json, write_json_atomic
 from marsflap.cfd.status import read_status
 
 RESULTS_FILE = "marsflap_results.json"

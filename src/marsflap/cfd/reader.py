@@ -18,7 +18,7 @@ Quantities (frame of :mod:`marsflap.cfd.case`: x vertical/flap axis, y span/pitc
 * lift-to-weight: 2 <L> / (m g), two wings (eq. 1); null when the design has no mass or g.
 * cycle-to-cycle change: null for a one-period run (or a last-period <C_L> of exactly 0).
 
-No result is ever NaN: the results file is strict JSON (``marsflap.cfd.case.json_text``).
+No result is ever NaN: the results file is strict JSON (``marsflap.cfd.json_files.json_text``).
 """
 
 from __future__ import annotations

@@ -12,7 +12,7 @@ SIGINT are forwarded to the running tool's process group and mark the case ``int
 ``meshing``/``solving`` status with a dead PID (a runner killed by SIGKILL) is detected on the
 next run, which stops the tool it orphaned.
 
-foamlib is used for what it does well here, the dictionaries (``case.py``) and field files
+foamlib is used for what it does well here, the dictionaries (``dictionaries.py``) and field files
 (``plots.py``); the environment of the tools is :mod:`.openfoam_env`'s.
 """
 
@@ -26,7 +26,9 @@ import signal
 import time
 from pathlib import Path
 
-from marsflap.cfd.case import N_REFINE, CaseBusyError, case_lock, read_case_meta
+from marsflap.cfd.case import read_case_meta
+from marsflap.cfd.locks import CaseBusyError, case_lock
+from marsflap.cfd.mesh_layout import N_REFINE
 from marsflap.cfd.design import FlappingDesign
 from marsflap.cfd.integrity import (RESULTS_FILE, VERIFIED, check_results, finished_results,
                                     write_results)
@@ -75,7 +77,7 @@ def mesh_case(case_dir, env, deadline, progress=None):
     kw = {"progress": progress}
     meta = read_case_meta(case_dir)
     _run_tool(["blockMesh"], case_dir, "log.blockMesh", env, deadline, **kw)
-    # the nested boxes, then the edge levels of a locally refined case (case.REFINEMENTS)
+    # the nested boxes, then the edge levels of a locally refined case (settings.REFINEMENTS)
     for i in range(1, N_REFINE + meta["layout"].get("edge_levels", 0) + 1):
         _run_tool(["topoSet", "-dict", f"system/topoSetDict.refine{i}"], case_dir,
                   f"log.topoSet.refine{i}", env, deadline, **kw)
@@ -170,7 +172,7 @@ def run_case(case_dir, n_procs=None, wall_time_limit=3600.0, force=False, verbos
     CaseFailedError naming the cause, the case directory and the log; the status file then reads
     ``failed`` and no results file exists.
 
-    * One writer per case: the run holds the case lock (:func:`~marsflap.cfd.case.case_lock`);
+    * One writer per case: the run holds the case lock (:func:`~marsflap.cfd.locks.case_lock`);
       a second run of the same case raises CaseBusyError naming the holder's PID.
     * SIGTERM and SIGINT (Ctrl-C) while it runs are forwarded to the running tool's process
       group; the case is marked ``interrupted`` and CaseInterruptedError is raised.  A run whose
@@ -291,7 +293,7 @@ def _run_pipeline(case_dir, meta, design, n_procs, env, tools, wall_time_limit, 
 
 def _set_end_time(case_dir, end_time):
     """Continue a finished run to ``end_time`` from its latest written time."""
-    from marsflap.cfd.case import _foamlib
+    from marsflap.cfd.dictionaries import _foamlib
 
     f = _foamlib()(Path(case_dir) / "system" / "controlDict")
     with f:
@@ -300,7 +302,7 @@ def _set_end_time(case_dir, end_time):
 
 
 def _write_decompose(case_dir, n_procs):
-    from marsflap.cfd.case import _simple_split, write_dict
+    from marsflap.cfd.dictionaries import _simple_split, write_dict
     meta = read_case_meta(case_dir)
     write_dict(Path(case_dir) / "system" / "decomposeParDict", "decomposeParDict", {
         "numberOfSubdomains": int(n_procs), "method": "simple",

@@ -5,7 +5,7 @@ raises when it fails or is interrupted."""
 import time
 from pathlib import Path
 
-from marsflap.cfd.case import read_json, write_json_atomic
+from marsflap.cfd.json_files import read_json, write_json_atomic
 
 STATUS_FILE = "marsflap_status.json"
 

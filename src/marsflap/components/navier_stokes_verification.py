@@ -32,7 +32,9 @@ import openmdao.api as om
 from openmdao.utils.om_warnings import issue_warning
 
 from marsflap.physics import waveforms
-from marsflap.cfd.case import LEVELS, CaseBusyError, RunSettings, write_case
+from marsflap.cfd.case import write_case
+from marsflap.cfd.locks import CaseBusyError
+from marsflap.cfd.settings import LEVELS, RunSettings
 from marsflap.cfd.design import design_from_sizing
 from marsflap.cfd.integrity import RESULTS_FILE, check_results, finished_results
 from marsflap.cfd.openfoam_env import openfoam_available

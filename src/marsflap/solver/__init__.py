@@ -20,7 +20,8 @@ from marsflap.cfd import __all__  # noqa: E402,F401
 #: the submodules of marsflap.cfd that the old path aliases (``__main__`` is a file of its own here:
 #: importing cfd's would run the command)
 SUBMODULES = ("case", "design", "runner", "reader", "plots", "cli", "testing", "integrity",
-              "openfoam_env", "processes", "progress", "signals", "status", "tool_runs")
+              "openfoam_env", "processes", "progress", "signals", "status", "tool_runs", "json_files",
+              "locks", "settings", "mesh_layout", "dictionaries")
 
 for _name in SUBMODULES:
     _module = importlib.import_module(f"marsflap.cfd.{_name}")
