@@ -81,7 +81,8 @@ from _common import git_commit  # noqa: E402
 from marsflap.cfd.case import write_case  # noqa: E402
 from marsflap.cfd.mesh_layout import mesh_layout  # noqa: E402
 from marsflap.cfd.settings import LEVELS, RunSettings  # noqa: E402
-from marsflap.cfd.design import FlappingDesign, InsectKinematics  # noqa: E402
+from marsflap.cfd.design import FlappingDesign  # noqa: E402
+from marsflap.cfd.wing_kinematics import InsectKinematics  # noqa: E402
 from marsflap.cfd.integrity import finished_results  # noqa: E402
 from marsflap.cfd.runner import run_case  # noqa: E402
 from marsflap.cfd.status import CaseFailedError  # noqa: E402

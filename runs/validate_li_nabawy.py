@@ -11,7 +11,8 @@ body; their case files, kinematics generator and results are public (issue 19):
   60 mm, 3 mm = 5 % thick, leading edge 0.25 c(r) ahead of the pitch axis);
 * lhooz/flapping_wing_motion_scripts: ``kinematic_functions.py`` and
   ``flapping_benchmark_3d_wing_motions.py`` (the stroke and pitch functions, see
-  ``marsflap.cfd.design.LiNabawyKinematics``), ``wplanform_data_re100.csv`` (R, f = 1 Hz, nu, S,
+  ``marsflap.cfd.wing_kinematics.LiNabawyKinematics``), ``wplanform_data_re100.csv`` (R, f = 1 Hz,
+  nu, S,
   U = 2 Phi f r2 R, r1_hat, r2_hat per AR), ``3dbm_kinematic_cases_re100/*.dat`` (the motion tables,
   which ``LiNabawyKinematics`` reproduces to 0.004 deg in stroke and 2e-7 deg in pitch);
 * lhooz/0_plotting_scripts, ``geometry_effect_fw_figures/``: their cycle means (mean over
@@ -58,7 +59,8 @@ from _common import git_commit  # noqa: E402
 from marsflap.campaign.grid_convergence import observed_order  # noqa: E402
 from marsflap.cfd.case import read_case_meta, write_case  # noqa: E402
 from marsflap.cfd.settings import LEVELS, RunSettings  # noqa: E402
-from marsflap.cfd.design import BetaPlanform, FlappingDesign, LiNabawyKinematics  # noqa: E402
+from marsflap.cfd.design import BetaPlanform, FlappingDesign  # noqa: E402
+from marsflap.cfd.wing_kinematics import LiNabawyKinematics  # noqa: E402
 from marsflap.cfd.integrity import finished_results  # noqa: E402
 from marsflap.cfd.runner import run_case  # noqa: E402
 from marsflap.cfd.status import CaseFailedError  # noqa: E402

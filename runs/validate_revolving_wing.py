@@ -37,7 +37,8 @@ import numpy as np
 
 from marsflap.cfd.case import write_case
 from marsflap.cfd.settings import LEVELS, RunSettings
-from marsflap.cfd.design import FlappingDesign, RevolvingKinematics
+from marsflap.cfd.design import FlappingDesign
+from marsflap.cfd.wing_kinematics import RevolvingKinematics
 from marsflap.cfd.reader import load_histories
 from marsflap.cfd.runner import run_case
 from marsflap.physics.quasi_steady import cd_translational_dls, cl_translational_dls

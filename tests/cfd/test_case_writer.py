@@ -149,7 +149,7 @@ def test_design_round_trip_and_derived():
 
 
 def test_revolving_kinematics_rates_and_start():
-    from marsflap.cfd.design import RevolvingKinematics
+    from marsflap.cfd.wing_kinematics import RevolvingKinematics
 
     k = RevolvingKinematics(omega=2.0, alpha=-math.pi / 4, t_acc=0.3, sweep=math.radians(270),
                             t_pitch=0.1)
@@ -174,7 +174,7 @@ def test_recorded_level_reads_the_resolution_studys_choice(tmp_path):
 
 
 def insect(**kw):
-    from marsflap.cfd.design import InsectKinematics
+    from marsflap.cfd.wing_kinematics import InsectKinematics
     args = dict(f=2.0, Phi=math.radians(150), alpha_m=math.radians(40), rotation_fraction=0.2)
     args.update(kw)
     return InsectKinematics(**args)
@@ -204,7 +204,7 @@ def test_insect_kinematics_angles_rates_and_timing():
     # peak flip rate omega0 = 4 A / dt_r at the reversal, as eq. 2 of Wu & Sun (2004)
     assert np.max(np.abs(dalpha)) == pytest.approx(4 * A / (0.2 * T), rel=1e-4)
     # the same sign convention as the paper's eq. 3-4 kinematics
-    from marsflap.cfd.design import PaperKinematics
+    from marsflap.cfd.wing_kinematics import PaperKinematics
     p = PaperKinematics(f=2.0, Phi=math.radians(75))
     tq = np.array([0.25 * T, 0.75 * T])
     assert np.all(np.sign(k.angles(tq)[2]) == np.sign(p.angles(tq)[2]))

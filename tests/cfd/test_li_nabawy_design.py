@@ -10,8 +10,8 @@ import pytest
 
 from marsflap.cfd.mesh_layout import mesh_layout
 from marsflap.cfd.settings import LEVELS
-from marsflap.cfd.design import (BetaPlanform, FlappingDesign, InsectKinematics, LiNabawyKinematics,
-                                 design_from_sizing)
+from marsflap.cfd.design import BetaPlanform, FlappingDesign, design_from_sizing
+from marsflap.cfd.wing_kinematics import InsectKinematics, LiNabawyKinematics
 from marsflap.physics.wing import beta_chord_distribution, beta_planform_parameters
 
 
