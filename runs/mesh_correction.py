@@ -30,6 +30,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from marsflap.campaign import mesh_correction as mc  # noqa: E402
+from marsflap.campaign import mesh_ladders as ml  # noqa: E402
 from marsflap.campaign import records  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -58,12 +59,12 @@ def database_points(database):
         if rec["status"] != "done":
             continue
         level = (rec.get("settings") or {}).get("level")
-        if level != mc.REFERENCE_LEVEL:
+        if level != ml.REFERENCE_LEVEL:
             raise ValueError(f"database record {cid}: level {level!r}, the correction is for "
-                             f"{mc.REFERENCE_LEVEL!r}")
+                             f"{ml.REFERENCE_LEVEL!r}")
         p = rec["point"]
         out.append((cid, float(p["aspect_ratio"]), float(p["reduced_frequency"]), float(p["Re"]),
-                    {q: rec["means"][mc.WINDOW].get(q) for q in mc.QUANTITIES}, rec["settings"]))
+                    {q: rec["means"][ml.WINDOW].get(q) for q in ml.QUANTITIES}, rec["settings"]))
     return out
 
 
@@ -112,7 +113,7 @@ def to_json(result, db_rows, db_summary, checks, sensitivity, studies, database)
            for l in result["ladders"]]
     qs = {}
     for q, r in result["quantities"].items():
-        qs[q] = {"label": mc.QUANTITIES[q], "points": r["points"], "excluded": r["excluded"],
+        qs[q] = {"label": ml.QUANTITIES[q], "points": r["points"], "excluded": r["excluded"],
                  "candidates": {c: (None if v is None else {"n_terms": len(mc.CANDIDATE_BASES[c]), **v})
                                 for c, v in r["loo"].items()},
                  "chosen": r["chosen"], "model": r["model"].to_dict(), "loo_rms": r["loo_rms"],
@@ -120,12 +121,12 @@ def to_json(result, db_rows, db_summary, checks, sensitivity, studies, database)
                  "combined_error": r["combined_error"], "database": db_summary[q],
                  "combined_error_fs_1.25": sensitivity[q]}
     return {"source": "runs/mesh_correction.py (marsflap.campaign.mesh_correction)",
-            "studies": _rel(studies), "database": _rel(database), "window": mc.WINDOW,
-            "reference_level": mc.REFERENCE_LEVEL, "fs_non_asymptotic": mc.FS_NON_ASYMPTOTIC,
+            "studies": _rel(studies), "database": _rel(database), "window": ml.WINDOW,
+            "reference_level": ml.REFERENCE_LEVEL, "fs_non_asymptotic": ml.FS_NON_ASYMPTOTIC,
             "weighted": True, "selection": "leave-one-out, one-standard-error rule",
             "rule": ("target: finest three levels; monotone -> Richardson phi_ext (Celik et al. 2008, p in "
                      "[0.5, 2]), U = GCI_fine |phi1|; oscillatory/diverging/unchanged -> finest value, "
-                     f"U = {mc.FS_NON_ASYMPTOTIC:g} x half the range of the three"),
+                     f"U = {ml.FS_NON_ASYMPTOTIC:g} x half the range of the three"),
             "ladders": lad, "quantities": qs, "window_check": checks, "database_records": db_rows}
 
 
@@ -140,7 +141,7 @@ def to_markdown(result, db_summary, checks, sensitivity):
          "records (medium level, 4 periods, means over periods 2-4).", "",
          "**Target** at each study point: from the finest three levels.  Monotone triple -> Richardson "
          "extrapolation (Celik et al. 2008, observed order bounded to [0.5, 2]) with U = GCI_fine x |finest|; "
-         f"oscillatory, diverging or unchanged triple -> the finest value with U = {mc.FS_NON_ASYMPTOTIC:g} x half the "
+         f"oscillatory, diverging or unchanged triple -> the finest value with U = {ml.FS_NON_ASYMPTOTIC:g} x half the "
          "range of the three (no extrapolation outside the asymptotic range).  **r** = target / medium, "
          "u_r = U / medium.  **Model**: weighted least squares (weights 1/u_r^2) on a polynomial basis in the "
          "normalised AR, k and ln Re, chosen by leave-one-out cross-validation with the one-standard-error rule. "
@@ -156,13 +157,13 @@ def to_markdown(result, db_summary, checks, sensitivity):
           "r over the database | corrected range over the database |", "|---|---|---|---|---|---|---|---|---|"]
     for q, r in result["quantities"].items():
         d = db_summary[q]
-        L.append(f"| {mc.QUANTITIES[q]} | {r['chosen']} | {100 * r['loo_rms']:.1f} % | "
+        L.append(f"| {ml.QUANTITIES[q]} | {r['chosen']} | {100 * r['loo_rms']:.1f} % | "
                  f"{100 * r['uncorrected_rms']:.1f} % | {100 * r['u_target_rms']:.1f} % | "
                  f"**{100 * r['combined_error']:.1f} %** | {100 * sensitivity[q]:.1f} % | "
                  f"{d['r_min']:.3f} - {d['r_max']:.3f} | {d['corrected_min']:.3f} - {d['corrected_max']:.3f} "
                  f"(medium {d['medium_min']:.3f} - {d['medium_max']:.3f}) |")
     for q, r in result["quantities"].items():
-        L += ["", f"## {mc.QUANTITIES[q]}", "",
+        L += ["", f"## {ml.QUANTITIES[q]}", "",
               "| study | AR | k | Re | values coarse→fine (levels) | convergence of finest triple | p | method | "
               "target ± U | r ± u_r | LOO r | LOO error |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
         loo = r["loo"][r["chosen"]]
@@ -188,10 +189,10 @@ def to_markdown(result, db_summary, checks, sensitivity):
         L += ["", "## Averaging window check", "",
               "Where a study point is a database point: database medium value (periods 2-4) / study medium value "
               "(period 2).  The ratio r is learned on period 2 and applied to periods 2-4.", "",
-              "| study | database case | " + " | ".join(mc.QUANTITIES.values()) + " |",
-              "|---|---|" + "---|" * len(mc.QUANTITIES)]
+              "| study | database case | " + " | ".join(ml.QUANTITIES.values()) + " |",
+              "|---|---|" + "---|" * len(ml.QUANTITIES)]
         for c in checks:
-            L.append(f"| {c['study']} | {c['case_id']} | " + " | ".join(f"{c[q]:.3f}" for q in mc.QUANTITIES) + " |")
+            L.append(f"| {c['study']} | {c['case_id']} | " + " | ".join(f"{c[q]:.3f}" for q in ml.QUANTITIES) + " |")
     return "\n".join(L) + "\n"
 
 
@@ -232,7 +233,7 @@ def plot(result, path):
                             mfc=col(p["Re"]) if exact else "none", capsize=3, ms=6,
                             label=f"{p['study']} ({p['method']})")
             ax.axhline(1.0, color="k", lw=0.6, ls=":")
-            ax.set_title(f"{mc.QUANTITIES[q]}, AR {ar:g}  (model: {res['chosen']})", fontsize=9)
+            ax.set_title(f"{ml.QUANTITIES[q]}, AR {ar:g}  (model: {res['chosen']})", fontsize=9)
             ax.grid(alpha=0.3)
             if j == 0:
                 ax.set_ylabel("r = converged / medium")

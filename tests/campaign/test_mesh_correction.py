@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from marsflap.campaign import mesh_correction as mc
+from marsflap.campaign import mesh_ladders as ml
 
 ROOT = Path(__file__).resolve().parents[2]
 STUDIES = ROOT / "runs" / "results" / "resolution_study"
@@ -25,7 +26,7 @@ def test_exact_second_order_ladder_extrapolates_to_phi0():
     phi0, C = 1.7, -3.0
     vals = [phi0 + C / c ** 2 for c in CPC]
     vals[0] = 5.0                                   # not part of the finest triple
-    est = mc.best_estimate(CPC, vals)
+    est = ml.best_estimate(CPC, vals)
     assert est["method"] == "richardson" and est["converges"] == "monotone"
     assert est["p_observed"] == pytest.approx(2.0, rel=1e-9)
     assert est["value"] == pytest.approx(phi0, rel=1e-12)
@@ -38,29 +39,29 @@ def test_exact_second_order_ladder_extrapolates_to_phi0():
 
 def test_oscillatory_ladder_is_not_extrapolated():
     """e21 and e32 of opposite signs: the finest value, U = Fs x half the range of the three."""
-    est = mc.best_estimate(CPC[1:], [1.00, 1.10, 1.05])
+    est = ml.best_estimate(CPC[1:], [1.00, 1.10, 1.05])
     assert est["converges"] == "oscillatory" and est["method"] == "finest"
     assert est["value"] == 1.05
     assert est["uncertainty"] == pytest.approx(3.0 * 0.10 / 2)
-    assert mc.best_estimate(CPC[1:], [1.00, 1.10, 1.05], fs_non_asymptotic=1.25)["uncertainty"] == \
+    assert ml.best_estimate(CPC[1:], [1.00, 1.10, 1.05], fs_non_asymptotic=1.25)["uncertainty"] == \
         pytest.approx(1.25 * 0.05)
 
 
 def test_diverging_and_unchanged_ladders_use_the_finest_value():
-    est = mc.best_estimate(CPC[1:], [1.00, 1.01, 1.05])        # changes grow: 0.01 then 0.04
+    est = ml.best_estimate(CPC[1:], [1.00, 1.01, 1.05])        # changes grow: 0.01 then 0.04
     assert est["converges"] == "diverging" and est["method"] == "finest"
     assert est["value"] == 1.05 and est["uncertainty"] == pytest.approx(3.0 * 0.05 / 2)
-    est = mc.best_estimate(CPC[1:], [2.0, 2.0, 2.0])
+    est = ml.best_estimate(CPC[1:], [2.0, 2.0, 2.0])
     assert est["converges"] == "none" and est["value"] == 2.0 and est["uncertainty"] == 0.0
 
 
 def test_best_estimate_bad_input():
     with pytest.raises(ValueError, match="at least three levels"):
-        mc.best_estimate([8, 10], [1, 2])
+        ml.best_estimate([8, 10], [1, 2])
     with pytest.raises(ValueError, match="increasing"):
-        mc.best_estimate([8, 13, 10], [1, 2, 3])
+        ml.best_estimate([8, 13, 10], [1, 2, 3])
     with pytest.raises(ValueError, match="fs_non_asymptotic = 0.5 is outside"):
-        mc.best_estimate([8, 10, 13], [1, 2, 3], fs_non_asymptotic=0.5)
+        ml.best_estimate([8, 10, 13], [1, 2, 3], fs_non_asymptotic=0.5)
 
 
 # ------------------------------------------------------------------------------------- the fit
@@ -139,7 +140,7 @@ def test_combined_error_adds_in_quadrature():
 
 def test_bad_input_errors(tmp_path):
     with pytest.raises(ValueError, match="no resolution-study records"):
-        mc.read_ladders(tmp_path)
+        ml.read_ladders(tmp_path)
     model, _ = mc.fit_correction(_points(_linear), "CL")
     with pytest.raises(ValueError, match=r"aspect_ratio = 7 is outside the range \[2, 6\]"):
         model.evaluate(7.0, 0.4, 1000.0)
@@ -152,11 +153,11 @@ def test_bad_input_errors(tmp_path):
     with pytest.raises(ValueError, match="no correction points"):
         mc.fit_correction([], "CL")
     with pytest.raises(ValueError, match="quantity 'CD' is unknown"):
-        mc.correction_points([], "CD")
-    lad = mc.Ladder("AR2_k0.2_Re100", "uniform", 2.0, 0.2, 100.0, ("coarse", "baseline", "fine"),
+        ml.correction_points([], "CD")
+    lad = ml.Ladder("AR2_k0.2_Re100", "uniform", 2.0, 0.2, 100.0, ("coarse", "baseline", "fine"),
                     (6.0, 10.0, 13.0), {"CL": (1.0, 1.1, 1.12)}, ("a", "b", "c"))
     with pytest.raises(ValueError, match="has no 'medium' level of CL; it has coarse, baseline, fine"):
-        mc.correction_points([lad], "CL")
+        ml.correction_points([lad], "CL")
 
 
 def _copy_study(src, dst_root, name=None):
@@ -168,25 +169,25 @@ def _copy_study(src, dst_root, name=None):
 def test_reader_families_settings_and_missing_medium(tmp_path):
     _copy_study(STUDIES / "AR4_k0.4_Re1225", tmp_path)
     _copy_study(STUDIES / "AR4_k0.4_Re1225_edges", tmp_path)
-    ladders = mc.read_ladders(tmp_path)
+    ladders = ml.read_ladders(tmp_path)
     assert {(l.study, l.family) for l in ladders} == {("AR4_k0.4_Re1225", "uniform"),
                                                       ("AR4_k0.4_Re1225_edges", "edges")}
-    points, excluded = mc.correction_points(ladders, "CL")
+    points, excluded = ml.correction_points(ladders, "CL")
     assert [p["study"] for p in points] == ["AR4_k0.4_Re1225"]
     assert excluded == [("AR4_k0.4_Re1225_edges", "edges refinement: another ladder family")]
-    assert [l.study for l in mc.read_ladders(tmp_path, families=("edges",))] == ["AR4_k0.4_Re1225_edges"]
+    assert [l.study for l in ml.read_ladders(tmp_path, families=("edges",))] == ["AR4_k0.4_Re1225_edges"]
     # a uniform ladder without its medium level is bad input for a medium correction
     other = _copy_study(STUDIES / "AR2_k0.2_Re100", tmp_path)
     (other / "cases" / "mesh_medium_Co1_P2.json").unlink()
     with pytest.raises(ValueError, match="'AR2_k0.2_Re100'.*no 'medium' level"):
-        mc.correction_points(mc.read_ladders(tmp_path), "CL")
+        ml.correction_points(ml.read_ladders(tmp_path), "CL")
     # a record whose settings contradict its name
     path = other / "cases" / "mesh_fine_Co1_P2.json"
     rec = json.loads(path.read_text())
     rec["settings"]["level"] = "baseline"
     path.write_text(json.dumps(rec))
     with pytest.raises(ValueError, match="settings level = 'baseline' but the record name says 'fine'"):
-        mc.read_ladders(tmp_path)
+        ml.read_ladders(tmp_path)
 
 
 # -------------------------------------------------------------------------- committed records
@@ -207,12 +208,12 @@ def _raw(study, level, q):
 
 
 def test_committed_centre_point_follows_the_rule():
-    ladders = {l.study: l for l in mc.read_ladders(STUDIES)}
+    ladders = {l.study: l for l in ml.read_ladders(STUDIES)}
     centre = ladders["AR4_k0.4_Re1225"]
     assert (centre.aspect_ratio, centre.k, centre.Re) == (4.0, 0.4, 1225.0)
     # coarse..fine: the <CL> changes grow (medium 1.765, baseline 1.800, fine 1.852): a diverging triple,
     # so the target is the fine value with 3 x half the medium-fine range
-    (pt,), _ = mc.correction_points([_upto_fine(centre)], "CL")
+    (pt,), _ = ml.correction_points([_upto_fine(centre)], "CL")
     fine, medium = _raw("AR4_k0.4_Re1225", "fine", "CL"), _raw("AR4_k0.4_Re1225", "medium", "CL")
     assert pt["converges"] == "diverging" and pt["method"] == "finest"
     assert pt["target"] == fine and pt["reference"] == medium
@@ -220,7 +221,7 @@ def test_committed_centre_point_follows_the_rule():
     assert pt["r"] == pytest.approx(fine / medium) and 1.04 < pt["r"] < 1.06
     # whatever levels are recorded now: Richardson targets lie between the finest value and
     # finest x (1 + GCI) on the side the ladder moves to; otherwise the target is the finest value
-    (now,), _ = mc.correction_points([centre], "CL")
+    (now,), _ = ml.correction_points([centre], "CL")
     if now["method"] == "richardson":
         side = math.copysign(1.0, now["finest"] - now["values"][-2])
         lo, hi = sorted((now["finest"], now["finest"] * (1 + side * now["GCI_fine"])))
@@ -233,9 +234,9 @@ def test_committed_medium_under_predicts_lift_and_flap_power_except_one_oscillat
     """At the fine-level records, the converged <CL> and C_P,flap exceed the medium level's at every
     uniform box point but AR 6 / k 0.2 / Re 100, where the ladder oscillates and the fine value is below
     medium (<CL> 0.914 vs 0.932; C_P,flap 1.082 vs 1.084)."""
-    ladders = [_upto_fine(l) for l in mc.read_ladders(STUDIES, families=("uniform",))]
+    ladders = [_upto_fine(l) for l in ml.read_ladders(STUDIES, families=("uniform",))]
     for q in ("CL", "CP_aero_flap"):
-        points, _ = mc.correction_points(ladders, q)
+        points, _ = ml.correction_points(ladders, q)
         assert len(points) >= 10
         below = {p["study"] for p in points if p["r"] <= 1.0}
         assert below == {"AR6_k0.2_Re100"}, q
@@ -261,10 +262,10 @@ def test_an_extra_fine_record_moves_the_finest_triple_up(tmp_path):
     rec["settings"]["level"] = "extra-fine"
     rec["means"]["periods-2-n"]["CL"] = 0.6870
     (study / "cases" / "mesh_extra-fine_Co1_P2.json").write_text(json.dumps(rec))
-    (lad,) = mc.read_ladders(tmp_path)
+    (lad,) = ml.read_ladders(tmp_path)
     assert lad.levels[-1] == "extra-fine" and lad.cells_per_chord[-1] == 17.0
-    (pt,), _ = mc.correction_points([lad], "CL")
-    est = mc.best_estimate([10.0, 13.0, 17.0], [_raw("AR2_k0.2_Re100", "baseline", "CL"),
+    (pt,), _ = ml.correction_points([lad], "CL")
+    est = ml.best_estimate([10.0, 13.0, 17.0], [_raw("AR2_k0.2_Re100", "baseline", "CL"),
                                                 _raw("AR2_k0.2_Re100", "fine", "CL"), 0.6870])
     assert pt["target"] == est["value"] and pt["finest"] == 0.6870
     assert pt["reference"] == _raw("AR2_k0.2_Re100", "medium", "CL")

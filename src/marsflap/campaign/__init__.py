@@ -7,6 +7,7 @@
 * :mod:`.database` -- records -> the training data set (``navier_stokes.csv``) and the grid campaign;
 * :mod:`.fig6` -- NS verification of sized designs (Fig. 6) and closing the loop;
 * :mod:`.grid_convergence` -- the discretisation-error estimate of a resolution study;
+* :mod:`.mesh_ladders` -- the resolution studies' ladders and the converged value (target) of each;
 * :mod:`.mesh_correction` -- the multi-fidelity mesh correction r(AR, k, Re) of the medium-level
   database, learned from the resolution studies' finer levels.
 """
