@@ -99,14 +99,14 @@ def time_power(inp, partials, repeat=3, cpu=False):
 def time_casadi_reference(inp, n_sub):
     """The replaced evaluation: the casadi graph with one symbolic Jacobian per design, by map."""
     from marsflap.physics import axis_power as ap
-    from marsflap.physics import casadi_kinematics as ck
+    from marsflap.physics import inertial_power as ip
     from marsflap.physics.power import wing_mass_partials
     sub = {k: v[:n_sub] for k, v in inp.items()}
     m_w = wing_mass_partials(sub["mass"], sub["wing_mass_fraction"])[0]["m_w"]
     nc = sub["CM_flap_harmonics"].shape[1]
-    P = ck._stack(sub["f"], sub["Phi"], sub["R"], sub["c_root"], m_w, 0.01, 2.0, np.pi / 4)
+    P = ip._stack(sub["f"], sub["Phi"], sub["R"], sub["c_root"], m_w, 0.01, 2.0, np.pi / 4)
     Mr = ap.moment_reference(sub["rho"], sub["U_ref"], sub["S"], sub["c"])
-    fun = ap.mean_axis_power_function((nc - 1) // 2, ck.SAMPLES_PER_PERIOD, "paper")
+    fun = ap.mean_axis_power_function((nc - 1) // 2, ip.SAMPLES_PER_PERIOD, "paper")
     fun.map(2)(P[:, :2], Mr[None, :2], sub["CM_flap_harmonics"][:2].T, sub["CM_pitch_harmonics"][:2].T)  # build
     t0 = time.perf_counter()
     res = fun.map(n_sub)(P, Mr[None, :], sub["CM_flap_harmonics"].T, sub["CM_pitch_harmonics"].T)

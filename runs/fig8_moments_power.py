@@ -3,7 +3,7 @@
 
 The design comes from HoverVehicle (sizing loop + power).  Inertial moments I_phi phi_ddot,
 I_alpha alpha_ddot and powers (eq. 15) come from the casadi kinematics
-(:mod:`marsflap.physics.casadi_kinematics`).  The aerodynamic moments and powers come from the phase
+(:mod:`marsflap.physics.inertial_power`).  The aerodynamic moments and powers come from the phase
 model of the sizing surrogate (``--phase-surrogate``, default the shipped navier-stokes-v2: the Fourier
 series of C_M,flap(t), C_M,pitch(t) learned from the NS histories, :mod:`marsflap.surrogate.phase_model`;
 'quasi-steady' gives the LOW FIDELITY blade-element histories), made dimensional with
@@ -33,7 +33,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))  # runs/_common.py: run
 from _common import figure_script_args, save_figure  # noqa: E402
 from marsflap.groups.hover_vehicle import solve_hover_vehicle  # noqa: E402
 from marsflap.surrogate.registry import model_label  # noqa: E402
-from marsflap.physics import casadi_kinematics as ck  # noqa: E402
+from marsflap.physics import inertial_power as ip  # noqa: E402
 from marsflap.physics import axis_power as ap  # noqa: E402
 from marsflap.physics.wing import k_convention_factor  # noqa: E402
 from marsflap.surrogate.phase_model import QUANTITIES, load_phase_model  # noqa: E402
@@ -47,7 +47,7 @@ def compute(mass=0.01, aspect_ratio=4.0, k=0.2, samples_per_period=400, phase_su
     v = {n: float(prob.get_val(n)[0]) for n in
          ("f", "Phi", "R", "c_root", "c", "S", "rho", "U_ref", "Re", "m_w", "P_inertial_flap_wing",
           "P_inertial_pitch_wing", "P_aero_flap_wing", "P_aero_pitch_wing")}
-    h = ck.inertial_time_history(v["f"], v["Phi"], v["R"], v["c_root"], v["m_w"],
+    h = ip.inertial_time_history(v["f"], v["Phi"], v["R"], v["c_root"], v["m_w"],
                                  samples_per_period=samples_per_period)
     model = load_phase_model(phase_surrogate)
     x = np.array([[aspect_ratio, k * k_convention_factor("paper", model.k_convention), v["Re"]]])

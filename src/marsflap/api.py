@@ -37,7 +37,7 @@ eq.     what                                                   names
 16-17   positive part Xi of each power component               :class:`FlappingPower` (``power_model``)
 18      total power P = P_phi + P_alpha                        :class:`FlappingPower`, :class:`HoverVehicle`
 19      specific power P/m                                     :class:`FlappingPower`
-20      harmonic inertial flap power (the scaling argument)    ``physics.casadi_kinematics.harmonic_flap_power``
+20      harmonic inertial flap power (the scaling argument)    ``physics.inertial_power.harmonic_flap_power``
 21      flight time t_f = S_b m_b eps/<P>, payload             :class:`BatteryEndurance`; solved for the
                                                                battery mass in :class:`MissionSizing`
 ======  =====================================================  =========================================

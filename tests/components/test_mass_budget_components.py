@@ -12,7 +12,7 @@ from marsflap.components.gross_mass_balance import GrossMassBalance
 from marsflap.components.mass_budget import MassBudget
 from marsflap.components.structure_mass import StructureMass
 from marsflap.components.wing_mass import WingMass
-from marsflap.physics import casadi_kinematics as ck
+from marsflap.physics import inertial_power as ip
 from marsflap.physics import mass_budget as mb
 
 N = 3
@@ -39,7 +39,7 @@ def test_waveform_factors_match_closed_forms_and_periodicity():
 def test_inertial_peaks_equal_the_casadi_time_history_maxima():
     """Independent of the shape-constant route: sample the dimensional history and take its maxima."""
     f, Phi, R, c_root, m_w = 31.0, 0.5, 0.3, 0.1, 2e-3
-    hist = ck.time_history_function(1000, 2)(np.array([f, Phi, R, c_root, m_w, 0.01, 2.0, np.pi / 4]))
+    hist = ip.time_history_function(1000, 2)(np.array([f, Phi, R, c_root, m_w, 0.01, 2.0, np.pi / 4]))
     names = ["tau", "phi", "phi_dot", "phi_ddot", "alpha", "alpha_dot", "alpha_ddot", "M_flap", "M_pitch",
              "p_flap", "p_pitch"]
     h = {k: np.asarray(v).ravel() for k, v in zip(names, hist)}
@@ -60,7 +60,7 @@ def test_actuator_loads_rigid_is_eq18_and_flexible_is_aero_only():
     """With the inertial means of the casadi model, eta = 0 gives eq. 18 (P_total) and eta = 1 the
     paper's idealised flexible wing (aerodynamic power only), eta = 0.5 half the inertial part."""
     g = lambda k: np.asarray(LOAD_INPUTS[k])  # noqa: E731
-    P_fl, P_pi = ck.mean_positive_inertial_power(g("f"), g("Phi"), g("R"), g("c_root"), g("m_w"))
+    P_fl, P_pi = ip.mean_positive_inertial_power(g("f"), g("Phi"), g("R"), g("c_root"), g("m_w"))
     inputs = {**LOAD_INPUTS, "P_inertial_flap_wing": P_fl, "P_inertial_pitch_wing": P_pi}
     aero = 2 * (g("P_aero_flap_wing") + g("P_aero_pitch_wing"))
     inertial = 2 * (P_fl + P_pi)

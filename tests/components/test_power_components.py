@@ -8,7 +8,7 @@ from partials_helpers import check_component, run_component
 
 from marsflap.components.battery_endurance import BatteryEndurance
 from marsflap.components.flapping_power import FlappingPower
-from marsflap.physics import casadi_kinematics as ck
+from marsflap.physics import inertial_power as ip
 
 N = 3
 POWER_INPUTS = {
@@ -65,7 +65,7 @@ def test_flapping_power_values_and_decomposition():
     m_w = 0.027 * POWER_INPUTS["mass"] / 2
     np.testing.assert_allclose(g("m_w"), m_w)
     # eq. 20 (kappa = 0.01 is nearly harmonic)
-    eq20 = ck.harmonic_mean_flap_power(m_w, POWER_INPUTS["f"], POWER_INPUTS["R"], POWER_INPUTS["Phi"])
+    eq20 = ip.harmonic_mean_flap_power(m_w, POWER_INPUTS["f"], POWER_INPUTS["R"], POWER_INPUTS["Phi"])
     np.testing.assert_allclose(g("P_inertial_flap_wing"), eq20, rtol=1e-3)
     q3S = 0.5 * POWER_INPUTS["rho"] * POWER_INPUTS["U_ref"] ** 3 * POWER_INPUTS["S"]
     np.testing.assert_allclose(g("P_aero_flap_wing"), POWER_INPUTS["CP_aero_flap"] * q3S, rtol=1e-14)
@@ -152,7 +152,7 @@ def _eq18_inputs(seed=0, n_harmonics=4):
     return inputs
 
 
-@pytest.mark.parametrize("inertia", ck.INERTIA_MODELS)
+@pytest.mark.parametrize("inertia", ip.INERTIA_MODELS)
 def test_eq18_power_model_partials_central_differences(inertia):
     # atol: entries of order 1e-6 (of Jacobians of order 1-10) where a step moves a sample across the
     # kink of Xi (the positive set depends on the moment series); complex step checks them exactly

@@ -9,7 +9,7 @@ from conftest import PAPER_ASPECT_RATIOS, PAPER_MASSES_KG, PAPER_REDUCED_FREQUEN
 from openmdao.utils.assert_utils import assert_check_totals
 
 from marsflap.groups.hover_vehicle import POWER_REPORT_KEYS, HoverVehicle, power_report
-from marsflap.physics import casadi_kinematics as ck
+from marsflap.physics import inertial_power as ip
 
 OF = ["flight_time", "flight_time_flexible", "P_total", "P_specific"]
 WRT = ["mass", "aspect_ratio", "reduced_frequency"]
@@ -61,7 +61,7 @@ def test_reference_design_10g_ar4_k02():
     assert g("m_w") == pytest.approx(m_w, rel=1e-14)
     # eq. 20 holds on the sized wing
     assert g("P_inertial_flap_wing") == pytest.approx(
-        ck.harmonic_mean_flap_power(m_w, g("f"), g("R"), g("Phi")), rel=1e-3)
+        ip.harmonic_mean_flap_power(m_w, g("f"), g("R"), g("Phi")), rel=1e-3)
     assert g("P_inertial") == pytest.approx(1.851, rel=2e-3)
     assert g("P_aero") == pytest.approx(0.644, rel=2e-2)        # surrogate-dependent (quasi-steady: 0.566)
     # eq. 16-18 on the summed axis power lies below the four-term sum of the same histories

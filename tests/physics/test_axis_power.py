@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from marsflap.physics import axis_power as ap
-from marsflap.physics import casadi_kinematics as ck
+from marsflap.physics import inertial_power as ip
 from marsflap.physics import quasi_steady as qs
 
 KIN = dict(f=30.0, Phi=1.0, R=0.2, c_root=0.08, m_w=1e-3)
@@ -39,11 +39,11 @@ def test_harmonic_order_is_checked():
         ap.harmonics_from_bins(np.zeros(8), 2, phase=np.arange(8) / 8)
 
 
-@pytest.mark.parametrize("inertia", ck.INERTIA_MODELS)
+@pytest.mark.parametrize("inertia", ip.INERTIA_MODELS)
 def test_axis_power_matches_an_independent_numpy_mean(inertia):
     cf, cp = _coefficients(1)
     v, _ = ap.mean_axis_power(**KIN, **FLOW, cm_flap=cf, cm_pitch=cp, inertia=inertia, partials=False)
-    h = ck.inertial_time_history(**KIN, samples_per_period=ck.SAMPLES_PER_PERIOD, n_periods=1, inertia=inertia)
+    h = ip.inertial_time_history(**KIN, samples_per_period=ip.SAMPLES_PER_PERIOD, n_periods=1, inertia=inertia)
     M_ref = 0.5 * FLOW["rho"] * FLOW["U_ref"] ** 2 * FLOW["S"] * FLOW["c"]
     Mf, Mp = M_ref * ap.evaluate(cf, h["tau"]), M_ref * ap.evaluate(cp, h["tau"])
     expect = {"P_flap": h["phi_dot"] * (h["M_flap"] - Mf), "P_pitch": h["alpha_dot"] * (h["M_pitch"] - Mp),
@@ -55,11 +55,11 @@ def test_axis_power_matches_an_independent_numpy_mean(inertia):
 def test_axis_power_bounds_and_limits():
     cf, cp = _coefficients(2)
     v, _ = ap.mean_axis_power(**KIN, **FLOW, cm_flap=cf, cm_pitch=cp, partials=False)
-    inert = ck.mean_positive_inertial_power(**KIN)
+    inert = ip.mean_positive_inertial_power(**KIN)
     # Xi(a + b) <= Xi(a) + Xi(b): the positive part of the sum is below the four-term upper bound
     assert v["P_flap"][0] < inert[0][0] + v["P_aero_flap"][0]
     assert v["P_pitch"][0] < inert[1][0] + v["P_aero_pitch"][0]
-    # no air: the inertial means of casadi_kinematics (two periods there, one here: periodic)
+    # no air: the inertial means of inertial_power (two periods there, one here: periodic)
     z = np.zeros_like(cf)
     v0, _ = ap.mean_axis_power(**KIN, **FLOW, cm_flap=z, cm_pitch=z, partials=False)
     np.testing.assert_allclose([v0["P_flap"][0], v0["P_pitch"][0]], [inert[0][0], inert[1][0]], rtol=1e-12)
@@ -79,7 +79,7 @@ def test_quasi_steady_series_keep_the_positive_part_means_of_the_model(k, Re):
     np.testing.assert_allclose(v["P_aero_pitch"][0] / q, ev["CP_aero_pitch"], rtol=2e-3)
 
 
-@pytest.mark.parametrize("inertia", ck.INERTIA_MODELS)
+@pytest.mark.parametrize("inertia", ip.INERTIA_MODELS)
 def test_axis_power_partials_match_central_differences(inertia):
     cf, cp = _coefficients(3, h=4)
     args = {**KIN, **FLOW}
@@ -122,12 +122,12 @@ def test_bad_input_names_the_variable():
 
 
 @pytest.mark.parametrize("inertia", ["paper", "rigid-body"])
-def test_inertial_means_equal_casadi_kinematics(inertia):
+def test_inertial_means_equal_inertial_power(inertia):
     """The inertial-only means of the axis-power call (one period) are those of
-    casadi_kinematics.mean_positive_inertial_power (two periods of a periodic motion)."""
+    inertial_power.mean_positive_inertial_power (two periods of a periodic motion)."""
     cf, cp = _coefficients(4)
     v, _ = ap.mean_axis_power(**KIN, **FLOW, cm_flap=cf, cm_pitch=cp, inertia=inertia, partials=False)
-    P_flap, P_pitch = ck.mean_positive_inertial_power(**KIN, inertia=inertia)
+    P_flap, P_pitch = ip.mean_positive_inertial_power(**KIN, inertia=inertia)
     np.testing.assert_allclose(v["P_inertial_flap"], P_flap, rtol=1e-10)
     np.testing.assert_allclose(v["P_inertial_pitch"], P_pitch, rtol=1e-10)
     assert v["P_inertial_flap"][0] > 0 and v["P_inertial_pitch"][0] > 0
@@ -151,18 +151,18 @@ def _max_sample_error(inp, n, inertia, reference=20000):
     return float(np.max(np.abs(means(n) / means(reference) - 1.0)))
 
 
-@pytest.mark.parametrize("inertia", ck.INERTIA_MODELS)
+@pytest.mark.parametrize("inertia", ip.INERTIA_MODELS)
 def test_samples_per_period_keeps_every_mean_within_its_tolerance(inertia):
-    """The sample count of the means (ck.SAMPLES_PER_PERIOD = 1000, module docstring of axis_power):
+    """The sample count of the means (ip.SAMPLES_PER_PERIOD = 1000, module docstring of axis_power):
     against 20000 samples per period, every one of the six means and P_total is within
-    ck.SAMPLE_TOLERANCE = 1e-4 relative on the 36 designs (recorded: 5.9e-5 paper, 8.9e-5 rigid-body);
+    ip.SAMPLE_TOLERANCE = 1e-4 relative on the 36 designs (recorded: 5.9e-5 paper, 8.9e-5 rigid-body);
     500 samples are not (2.4e-4, 3.9e-4)."""
     inp = _design_inputs()
-    assert _max_sample_error(inp, ck.SAMPLES_PER_PERIOD, inertia) <= ck.SAMPLE_TOLERANCE
-    assert _max_sample_error(inp, 500, inertia) > ck.SAMPLE_TOLERANCE
+    assert _max_sample_error(inp, ip.SAMPLES_PER_PERIOD, inertia) <= ip.SAMPLE_TOLERANCE
+    assert _max_sample_error(inp, 500, inertia) > ip.SAMPLE_TOLERANCE
 
 
-@pytest.mark.parametrize("inertia", ck.INERTIA_MODELS)
+@pytest.mark.parametrize("inertia", ip.INERTIA_MODELS)
 def test_numpy_means_and_jacobian_equal_the_casadi_graph(inertia):
     """The vectorised numpy means (mean_axis_power) and their analytic partials equal the casadi graph
     of the same discrete means (mean_axis_power_function, exact AD) to round-off, designs grouped by
@@ -177,23 +177,23 @@ def test_numpy_means_and_jacobian_equal_the_casadi_graph(inertia):
     cf, cp = 0.4 * rng.normal(size=(n, nc)), 0.4 * rng.normal(size=(n, nc))
     old = ap.CHUNK_ELEMENTS
     try:
-        ap.CHUNK_ELEMENTS = 2 * ck.SAMPLES_PER_PERIOD           # chunks of two designs
+        ap.CHUNK_ELEMENTS = 2 * ip.SAMPLES_PER_PERIOD           # chunks of two designs
         v, d = ap.mean_axis_power(**kin, **flow, cm_flap=cf, cm_pitch=cp, inertia=inertia)
     finally:
         ap.CHUNK_ELEMENTS = old
-    fun = ap.mean_axis_power_function(h, ck.SAMPLES_PER_PERIOD, inertia)
+    fun = ap.mean_axis_power_function(h, ip.SAMPLES_PER_PERIOD, inertia)
     Mr = ap.moment_reference(flow["rho"], flow["U_ref"], flow["S"], flow["c"])
-    P = ck._stack(*(kin[k] for k in ck.PARAMS))
+    P = ip._stack(*(kin[k] for k in ip.PARAMS))
     for i in range(n):
         res = [np.asarray(r) for r in fun(P[:, i], Mr[i], cf[i], cp[i])]
         for j, o in enumerate(ap.OUTPUTS):
             np.testing.assert_allclose(v[o][i], res[j].item(), rtol=1e-13, err_msg=o)
             J = res[len(ap.OUTPUTS) + j].ravel()
-            mine = np.concatenate([[d[o][k][i] for k in ck.PARAMS], d[o]["cm_flap"][i], d[o]["cm_pitch"][i]])
-            ref = np.concatenate([J[:len(ck.PARAMS)], J[len(ck.PARAMS) + 1:]])
+            mine = np.concatenate([[d[o][k][i] for k in ip.PARAMS], d[o]["cm_flap"][i], d[o]["cm_pitch"][i]])
+            ref = np.concatenate([J[:len(ip.PARAMS)], J[len(ip.PARAMS) + 1:]])
             np.testing.assert_allclose(mine, ref, rtol=0, atol=1e-12 * np.max(np.abs(ref)), err_msg=f"d{o}")
             # M_ref enters through rho (M_ref = 0.5 rho U_ref^2 S c)
-            np.testing.assert_allclose(d[o]["rho"][i], J[len(ck.PARAMS)] * Mr[i] / flow["rho"][i],
+            np.testing.assert_allclose(d[o]["rho"][i], J[len(ip.PARAMS)] * Mr[i] / flow["rho"][i],
                                        rtol=1e-12, atol=1e-14 * np.max(np.abs(ref)), err_msg=f"d{o}/drho")
 
 

@@ -4,7 +4,7 @@ against central differences and complex step without a Problem (issue 12, findin
 import numpy as np
 import pytest
 
-from marsflap.physics import casadi_kinematics as ck
+from marsflap.physics import inertial_power as ip
 from marsflap.physics import power
 from partials_helpers import check_physics_partials
 
@@ -26,15 +26,15 @@ INPUTS = {
 }
 
 
-@pytest.mark.parametrize("inertia", ck.INERTIA_MODELS)
+@pytest.mark.parametrize("inertia", ip.INERTIA_MODELS)
 def test_flapping_power_partials_match_central_differences(inertia):
-    # rigid-body: the discrete mean has O(1/N) kinks in kappa, delta (casadi_kinematics), hence the
+    # rigid-body: the discrete mean has O(1/N) kinks in kappa, delta (inertial_power), hence the
     # looser tolerance, as in tests/components/test_local_mach_component.py
     check_physics_partials(power.flapping_power, INPUTS, method="fd", step=1e-6, atol=1e-9,
                            rtol=2e-6 if inertia == "paper" else 2e-5, inertia=inertia)
 
 
-@pytest.mark.parametrize("inertia", ck.INERTIA_MODELS)
+@pytest.mark.parametrize("inertia", ip.INERTIA_MODELS)
 def test_flapping_power_dependencies_are_the_partials_it_returns(inertia):
     _, d = power.flapping_power(**INPUTS, inertia=inertia)
     deps = power.flapping_power_dependencies(inertia)
@@ -46,11 +46,11 @@ def test_flapping_power_dependencies_are_the_partials_it_returns(inertia):
 
 
 def test_flapping_power_values_are_those_of_the_value_functions():
-    """One formula each: the values are those of casadi_kinematics, aero_power and vehicle_power."""
+    """One formula each: the values are those of inertial_power, aero_power and vehicle_power."""
     vals, none = power.flapping_power(**INPUTS, partials=False)
     assert none is None
     m_w = power.wing_mass(INPUTS["mass"], INPUTS["wing_mass_fraction"])
-    P_f, P_p = ck.mean_positive_inertial_power(INPUTS["f"], INPUTS["Phi"], INPUTS["R"], INPUTS["c_root"], m_w,
+    P_f, P_p = ip.mean_positive_inertial_power(INPUTS["f"], INPUTS["Phi"], INPUTS["R"], INPUTS["c_root"], m_w,
                                                INPUTS["kappa"], INPUTS["delta"], INPUTS["pitch_amplitude"])
     np.testing.assert_array_equal(vals["P_inertial_flap_wing"], P_f)
     np.testing.assert_array_equal(vals["P_inertial_pitch_wing"], P_p)

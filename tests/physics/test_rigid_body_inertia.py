@@ -1,11 +1,11 @@
-"""inertia='rigid-body' (casadi_kinematics) against an independent numpy computation: quadrature over
+"""inertia='rigid-body' (inertial_power) against an independent numpy computation: quadrature over
 the quarter-elliptic planform, explicit rotation matrices, finite differences of the Lagrangian; and
 eq. 20 with its sign corrected."""
 
 import numpy as np
 import pytest
 
-from marsflap.physics import casadi_kinematics as ck
+from marsflap.physics import inertial_power as ip
 from marsflap.physics import waveforms
 
 DESIGN = dict(f=26.2, Phi=0.625, R=0.238, c_root=0.0757, m_w=1.35e-4)
@@ -76,19 +76,19 @@ def _generalised_forces(t, f, Phi, R, c_root, m_w, kappa, delta, A):
                                        delta=1.0, A=0.6)])
 def test_rigid_body_moments_and_power_match_a_numpy_lagrangian(case):
     spp = 64
-    h = ck.inertial_time_history(**case, samples_per_period=spp, n_periods=1, inertia="rigid-body")
+    h = ip.inertial_time_history(**case, samples_per_period=spp, n_periods=1, inertia="rigid-body")
     Q_phi, Q_alpha, qd = _generalised_forces(h["t"], **case)
     for cas, ref in ((h["M_flap"], Q_phi), (h["M_pitch"], Q_alpha)):
         np.testing.assert_allclose(cas, ref, rtol=0, atol=2e-5 * np.max(np.abs(ref)))
     np.testing.assert_allclose(h["p_flap"], qd[:, 0] * Q_phi, atol=2e-5 * np.max(np.abs(qd[:, 0] * Q_phi)))
     # the paper's model differs by a visible amount (the test can fail)
-    hp = ck.inertial_time_history(**case, samples_per_period=spp, n_periods=1)
+    hp = ip.inertial_time_history(**case, samples_per_period=spp, n_periods=1)
     assert np.max(np.abs(hp["M_flap"] - Q_phi)) > 0.05 * np.max(np.abs(Q_phi))
 
 
 def test_rigid_body_powers_sum_to_the_rate_of_kinetic_energy():
-    h = ck.inertial_time_history(**DESIGN, samples_per_period=2000, n_periods=1, inertia="rigid-body")
-    I_yy, I_xx, I_xy = ck.rigid_body_inertia(DESIGN["m_w"], DESIGN["R"], DESIGN["c_root"])
+    h = ip.inertial_time_history(**DESIGN, samples_per_period=2000, n_periods=1, inertia="rigid-body")
+    I_yy, I_xx, I_xy = ip.rigid_body_inertia(DESIGN["m_w"], DESIGN["R"], DESIGN["c_root"])
     s, c = np.sin(h["alpha"]), np.cos(h["alpha"])
     T = 0.5 * ((I_yy + I_xx * s ** 2) * h["phi_dot"] ** 2 + 2 * I_xy * c * h["phi_dot"] * h["alpha_dot"]
                + I_xx * h["alpha_dot"] ** 2)
@@ -99,7 +99,7 @@ def test_rigid_body_powers_sum_to_the_rate_of_kinetic_energy():
 def test_planform_integrals_of_the_rigid_body_inertia():
     R, c_root, m_w = 0.3, 0.11, 2e-4
     Y, X, m = _planform_points(R, c_root, m_w, n=40)
-    I_yy, I_xx, I_xy = ck.rigid_body_inertia(m_w, R, c_root)
+    I_yy, I_xx, I_xy = ip.rigid_body_inertia(m_w, R, c_root)
     np.testing.assert_allclose([np.sum(m * Y ** 2), np.sum(m * X ** 2), np.sum(m * X * Y)],
                                [I_yy, I_xx, I_xy], rtol=1e-6)
     np.testing.assert_allclose(np.sum(m * X) / m_w, 4 * c_root / (3 * np.pi), rtol=1e-6)   # x_cg
@@ -108,14 +108,14 @@ def test_planform_integrals_of_the_rigid_body_inertia():
 def test_rigid_body_mean_power_and_exact_partials():
     args = dict(f=np.array([26.2, 80.7]), Phi=np.array([0.625, 0.3]), R=np.array([0.238, 0.077]),
                 c_root=np.array([0.0757, 0.0246]), m_w=np.array([1.35e-4, 1.35e-5]))
-    P = ck.mean_positive_inertial_power(**args, inertia="rigid-body")
-    P_paper = ck.mean_positive_inertial_power(**args)
+    P = ip.mean_positive_inertial_power(**args, inertia="rigid-body")
+    P_paper = ip.mean_positive_inertial_power(**args)
     assert np.all(P[0] + P[1] > P_paper[0] + P_paper[1])
-    J = ck.mean_positive_inertial_power_partials(**args, inertia="rigid-body")
+    J = ip.mean_positive_inertial_power_partials(**args, inertia="rigid-body")
     for name in ("f", "Phi", "R", "c_root", "m_w"):
         h = 1e-6 * args[name]
-        up = ck.mean_positive_inertial_power(**dict(args, **{name: args[name] + h}), inertia="rigid-body")
-        dn = ck.mean_positive_inertial_power(**dict(args, **{name: args[name] - h}), inertia="rigid-body")
+        up = ip.mean_positive_inertial_power(**dict(args, **{name: args[name] + h}), inertia="rigid-body")
+        dn = ip.mean_positive_inertial_power(**dict(args, **{name: args[name] - h}), inertia="rigid-body")
         for axis in range(2):
             np.testing.assert_allclose(J[axis][name], (up[axis] - dn[axis]) / (2 * h), rtol=1e-5,
                                        atol=1e-9 * np.max(np.abs(P[axis])) / np.max(args[name]))
@@ -123,7 +123,7 @@ def test_rigid_body_mean_power_and_exact_partials():
 
 def test_unknown_inertia_model_is_named():
     with pytest.raises(ValueError, match=r"inertia = 'rigid' is unknown; allowed: 'paper', 'rigid-body'"):
-        ck.mean_positive_inertial_power(**DESIGN, inertia="rigid")
+        ip.mean_positive_inertial_power(**DESIGN, inertia="rigid")
 
 
 def test_eq20_sign_corrected():
@@ -133,22 +133,22 @@ def test_eq20_sign_corrected():
     t = np.linspace(0.0, 1.0 / f, 101)
     w = 2 * np.pi * f
     direct = (w * Phi * np.cos(w * t)) * (m_w * R ** 2 / 4) * (-w ** 2 * Phi * np.sin(w * t))
-    p = ck.harmonic_flap_power(t, m_w, f, R, Phi)
+    p = ip.harmonic_flap_power(t, m_w, f, R, Phi)
     np.testing.assert_allclose(p, direct, atol=1e-12 * np.max(np.abs(direct)))
     assert p[10] < 0 < p[30]                # decelerating toward the stroke end (t < T/4): negative
     # eq. 3 with kappa -> 0 is Phi cos(2 pi f t) = Phi sin(2 pi f (t + T/4))
-    h = ck.inertial_time_history(**DESIGN, kappa=1e-6, samples_per_period=100, n_periods=1)
-    np.testing.assert_allclose(h["p_flap"], ck.harmonic_flap_power(h["t"] + 0.25 / f, m_w, f, R, Phi),
+    h = ip.inertial_time_history(**DESIGN, kappa=1e-6, samples_per_period=100, n_periods=1)
+    np.testing.assert_allclose(h["p_flap"], ip.harmonic_flap_power(h["t"] + 0.25 / f, m_w, f, R, Phi),
                                atol=1e-6 * np.max(np.abs(h["p_flap"])))
-    assert "-m_w pi^3 f^3 R^2 Phi^2 sin 4 pi f t" in ck.harmonic_mean_flap_power.__doc__
+    assert "-m_w pi^3 f^3 R^2 Phi^2 sin 4 pi f t" in ip.harmonic_mean_flap_power.__doc__
 
 
 def test_rigid_body_mean_is_converged_at_the_default_sample_count():
     args = dict(f=[26.2, 40.0], Phi=[0.625, 1.25], R=[0.238, 0.1], c_root=[0.0757, 0.064], m_w=[1.35e-4, 1e-4])
-    ref = ck.mean_positive_inertial_power(**args, inertia="rigid-body", samples_per_period=8192)
-    P = ck.mean_positive_inertial_power(**args, inertia="rigid-body")
+    ref = ip.mean_positive_inertial_power(**args, inertia="rigid-body", samples_per_period=8192)
+    P = ip.mean_positive_inertial_power(**args, inertia="rigid-body")
     for axis in range(2):
-        assert np.all(np.abs(P[axis] / ref[axis] - 1.0) < ck.SAMPLE_TOLERANCE)
+        assert np.all(np.abs(P[axis] / ref[axis] - 1.0) < ip.SAMPLE_TOLERANCE)
 
 
 def test_pitch_handedness_keeps_the_leading_edge_leading():

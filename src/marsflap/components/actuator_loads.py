@@ -3,7 +3,7 @@
 import numpy as np
 import openmdao.api as om
 
-from ..physics import casadi_kinematics as ck
+from ..physics import inertial_power as ip
 from ..physics.mass_budget import AXES, actuator_loads, waveform_factors
 from ..physics.validation import check_range
 from .waveform_options import declare_waveform_options
@@ -45,7 +45,7 @@ class ActuatorLoads(om.ExplicitComponent):
     def initialize(self):
         self.options.declare("num_nodes", default=1, types=int, lower=1, desc="number of designs")
         declare_waveform_options(self.options)
-        self.options.declare("samples_per_period", default=ck.SAMPLES_PER_PERIOD, types=int, lower=8,
+        self.options.declare("samples_per_period", default=ip.SAMPLES_PER_PERIOD, types=int, lower=8,
                              desc="samples per period of the histories the shape constants come from")
 
     def setup(self):

@@ -4,7 +4,7 @@ import numpy as np
 import openmdao.api as om
 
 from ..physics import axis_power as ap
-from ..physics import casadi_kinematics as ck
+from ..physics import inertial_power as ip
 from ..physics.power import (POWER_MODELS, WING_MASS_FRACTION_DEFAULT, flapping_power, flapping_power_dependencies,
                              flapping_power_eq18, flapping_power_eq18_dependencies)
 from ..physics.validation import check_range
@@ -70,7 +70,7 @@ class FlappingPower(om.ExplicitComponent):
 
     * eq. 15 inertial terms with I_phi = m_w R^2/4, I_alpha = m_w c_root^2/4 and the waveforms of
       eq. 3-4; positive part per axis (eq. 16-17); cycle mean over two periods (eq. 2), by
-      :mod:`marsflap.physics.casadi_kinematics`, whose casadi AD gives the partials.
+      :mod:`marsflap.physics.inertial_power`, whose casadi AD gives the partials.
     * aerodynamic terms from the cycle-mean positive power coefficients (the surrogate of
       :class:`~marsflap.components.aero_power_coefficients.AeroPowerCoefficients` or NS moments):
       <Xi(p_aero)> = C_P 0.5 rho U_ref^3 S per wing and axis.
@@ -81,7 +81,7 @@ class FlappingPower(om.ExplicitComponent):
     ``inertia``: ``'paper'`` (default) uses the paper's I_phi, I_alpha (eq. 15 as printed);
     ``'rigid-body'`` the rigid-body Lagrangian of the same lamina, with the chordwise offset of its
     mass centre from the pitch axis, the flap-pitch product of inertia and the coupling terms of the
-    moments (derivation in :mod:`marsflap.physics.casadi_kinematics`).  Under 'rigid-body' both
+    moments (derivation in :mod:`marsflap.physics.inertial_power`).  Under 'rigid-body' both
     inertial powers depend on both axes' kinematics, and the partials say so.
 
     ``power_model``: ``'upper-bound'`` (default) sums the four positive parts above, an upper bound of
@@ -107,9 +107,9 @@ class FlappingPower(om.ExplicitComponent):
         declare_waveform_options(self.options)
         self.options.declare("waveform_inputs", default=False, types=bool,
                              desc="make kappa, delta, pitch_amplitude inputs instead of options")
-        self.options.declare("samples_per_period", default=ck.SAMPLES_PER_PERIOD, types=int, lower=8,
-                             desc="time samples per period of the cycle means (see casadi_kinematics)")
-        self.options.declare("inertia", default="paper", values=ck.INERTIA_MODELS,
+        self.options.declare("samples_per_period", default=ip.SAMPLES_PER_PERIOD, types=int, lower=8,
+                             desc="time samples per period of the cycle means (see inertial_power)")
+        self.options.declare("inertia", default="paper", values=ip.INERTIA_MODELS,
                              desc="inertial power model: 'paper' (I_phi = m_w R^2/4, I_alpha = m_w c_root^2/4) "
                                   "or 'rigid-body' (Lagrangian with product of inertia and coupling)")
         self.options.declare("power_model", default="upper-bound", values=POWER_MODELS,
@@ -121,7 +121,7 @@ class FlappingPower(om.ExplicitComponent):
     def setup(self):
         n = self.options["num_nodes"]
         o = self.options
-        ck.check_parameters(ValueError, kappa=o["kappa"], delta=o["delta"], A=o["pitch_amplitude"])
+        ip.check_parameters(ValueError, kappa=o["kappa"], delta=o["delta"], A=o["pitch_amplitude"])
         if o["samples_per_period"] % 4:
             raise ValueError(f"samples_per_period = {o['samples_per_period']} must be a multiple of 4 "
                              "(quarter-period grid points keep the positive set fixed)")

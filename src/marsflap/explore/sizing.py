@@ -77,7 +77,7 @@ def size_design(mass, aspect_ratio=4.0, reduced_frequency=0.2, mach_max=0.1, atm
     mass, aspect_ratio, reduced_frequency, mach_max, altitude = np.broadcast_arrays(
         *(np.atleast_1d(np.asarray(v, dtype=float)) for v in (mass, aspect_ratio, reduced_frequency, mach_max, altitude)))
     validate_design_inputs(mass, aspect_ratio, reduced_frequency, mach_max, atmosphere, k_convention)
-    from ..physics.casadi_kinematics import check_inertia
+    from ..physics.inertial_power import check_inertia
     check_inertia(inertia)
     local_mach_limit = check_local_mach_limit(local_mach_limit)
     if power_model not in POWER_MODELS:

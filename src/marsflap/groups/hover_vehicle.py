@@ -16,7 +16,7 @@ from ..components.aero_power_coefficients import AeroPowerCoefficients
 from ..components.battery_endurance import BatteryEndurance
 from ..components.flapping_power import FlappingPower
 from ..components.local_mach import LocalMach
-from ..physics import casadi_kinematics as ck
+from ..physics import inertial_power as ip
 from ..physics.power import POWER_MODEL_DEFAULT, POWER_MODELS
 from ..surrogate.registry import missing_output_message
 from .hover_sizing import HoverSizing, declare_sizing_options
@@ -62,7 +62,7 @@ class HoverVehicle(om.Group):
     def initialize(self):
         declare_sizing_options(self.options)
         declare_waveform_options(self.options)
-        self.options.declare("samples_per_period", default=ck.SAMPLES_PER_PERIOD, types=int,
+        self.options.declare("samples_per_period", default=ip.SAMPLES_PER_PERIOD, types=int,
                              desc="time samples per period of the power means")
         self.options.declare("aero_power_source", default="surrogate", values=AERO_POWER_SOURCES,
                              desc="'surrogate': C_P from AeroPowerCoefficients; 'input': CP_aero_flap and "
@@ -70,7 +70,7 @@ class HoverVehicle(om.Group):
         self.options.declare("power_surrogate", default=None, types=str, allow_none=True,
                              desc="model of the aerodynamic power coefficients (a shipped name or a directory); "
                                   "None: the same as 'surrogate'")
-        self.options.declare("inertia", default="paper", values=ck.INERTIA_MODELS,
+        self.options.declare("inertia", default="paper", values=ip.INERTIA_MODELS,
                              desc="inertial power model of FlappingPower: 'paper' or 'rigid-body'")
         self.options.declare("power_model", default=None, values=POWER_MODELS, allow_none=True,
                              desc="'upper-bound': four positive parts summed; 'eq16-18': positive part per axis of "
@@ -195,7 +195,7 @@ def power_report(source, prefix=""):
 def inertia_report(prob, prefix=""):
     """The inertial power (both wings, flap + pitch positive parts, W) of every design of a run
     :class:`HoverVehicle` under BOTH inertia models, whichever the model used, from its converged f,
-    Phi, R, c_root, m_w (:mod:`marsflap.physics.casadi_kinematics`).  Returns a list of dicts with
+    Phi, R, c_root, m_w (:mod:`marsflap.physics.inertial_power`).  Returns a list of dicts with
     ``P_inertial_paper_W``, ``P_inertial_rigid_body_W`` and ``rigid_body_over_paper``."""
     comp = next(s for s in prob.model.system_iter(recurse=True, typ=FlappingPower) if s.pathname.startswith(prefix))
     o = comp.options
@@ -204,8 +204,8 @@ def inertia_report(prob, prefix=""):
                 kappa=o["kappa"], delta=o["delta"], A=o["pitch_amplitude"],
                 samples_per_period=o["samples_per_period"])
     out = {}
-    for model in ck.INERTIA_MODELS:
-        P_flap, P_pitch = ck.mean_positive_inertial_power(**args, inertia=model)
+    for model in ip.INERTIA_MODELS:
+        P_flap, P_pitch = ip.mean_positive_inertial_power(**args, inertia=model)
         out[model] = 2.0 * (P_flap + P_pitch)
     return [{"P_inertial_paper_W": float(p), "P_inertial_rigid_body_W": float(r),
              "rigid_body_over_paper": float(r / p)} for p, r in zip(out["paper"], out["rigid-body"])]

@@ -23,7 +23,7 @@ from ..components.gross_mass_balance import GrossMassBalance
 from ..components.mass_budget import MassBudget
 from ..components.structure_mass import StructureMass
 from ..components.wing_mass import WING_MASS_MODELS, WingMass
-from ..physics import casadi_kinematics as ck
+from ..physics import inertial_power as ip
 from ..physics import waveforms
 from ..physics.mass_budget import ACTUATOR_CLASSES, actuator_class
 from ..physics.power import POWER_MODELS
@@ -69,7 +69,7 @@ def declare_mission_options(options):
                     desc="actuator class (defaults of specific_power, torque_density, efficiency)")
     options.declare("pitch_actuated", default=True, types=bool, desc="the pitch axis has its own actuator")
     options.declare("wing_mass_model", default="fraction", values=WING_MASS_MODELS, desc="wing mass model")
-    options.declare("samples_per_period", default=ck.SAMPLES_PER_PERIOD, types=int,
+    options.declare("samples_per_period", default=ip.SAMPLES_PER_PERIOD, types=int,
                     desc="time samples per period of the power means and load histories")
     options.declare("power_model", default=None, values=POWER_MODELS, allow_none=True,
                     desc="HoverVehicle's power model ('eq16-18' or 'upper-bound'); None: its default")

@@ -23,8 +23,8 @@ are ordered ``[a_0, a_1 .. a_H, b_1 .. b_H]`` (length 2 H + 1, :func:`n_coeffici
 
 The cycle mean is the average over N uniform samples of one period (both the eq. 3-4 kinematics and
 the phase-averaged aerodynamic moments are periodic, so one period is the mean of eq. 2), with the
-inertial moments of :mod:`marsflap.physics.casadi_kinematics` (either inertia model) and the same
-sample count (:data:`~marsflap.physics.casadi_kinematics.SAMPLES_PER_PERIOD`).  The set of samples with
+inertial moments of :mod:`marsflap.physics.inertial_power` (either inertia model) and the same
+sample count (:data:`~marsflap.physics.inertial_power.SAMPLES_PER_PERIOD`).  The set of samples with
 positive power now depends on every parameter (the two moments compete), so the mean is continuous and
 piecewise smooth with O(1/N) kinks, as with the rigid-body inertia; its partials are the exact ones of
 the discrete mean (each sample counts where its power is > 0, as casadi's ``if_else`` differentiates).
@@ -68,7 +68,7 @@ six means (and P_total) was, measured 2026-12-20::
        2000        1.5e-05    2.0e-05       9.2e-06
 
 so the inertial sample count, N = 1000, is also the smallest of these that keeps every mean of both
-inertia models within :data:`~marsflap.physics.casadi_kinematics.SAMPLE_TOLERANCE` = 1e-4 (the
+inertia models within :data:`~marsflap.physics.inertial_power.SAMPLE_TOLERANCE` = 1e-4 (the
 largest errors are the inertial pitch terms; the aerodynamic ones stay below 1.1e-5);
 ``tests/physics/test_axis_power.py`` asserts the bound.
 
@@ -89,7 +89,7 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
-from . import casadi_kinematics as ck
+from . import inertial_power as ip
 from . import quasi_steady as qs
 from . import waveforms
 from .validation import check_range
@@ -103,7 +103,7 @@ N_HARMONICS_DEFAULT = 16
 
 #: outputs of :func:`mean_axis_power_function` (one wing, W): the rigid wing per axis (inertial +
 #: aerodynamic, eq. 16-17 on the sum), the aerodynamic part alone (flexible wing) and the inertial part
-#: alone (the same means as :func:`marsflap.physics.casadi_kinematics.mean_positive_inertial_power`, here
+#: alone (the same means as :func:`marsflap.physics.inertial_power.mean_positive_inertial_power`, here
 #: from the one period the moment series describe, so one casadi call gives all six)
 OUTPUTS = ("P_flap", "P_pitch", "P_aero_flap", "P_aero_pitch", "P_inertial_flap", "P_inertial_pitch")
 
@@ -193,36 +193,36 @@ def reconstruction_error(bin_means, n_harmonics=N_HARMONICS_DEFAULT):
 
 
 @lru_cache(maxsize=None)
-def mean_axis_power_function(n_harmonics=N_HARMONICS_DEFAULT, samples_per_period=ck.SAMPLES_PER_PERIOD,
+def mean_axis_power_function(n_harmonics=N_HARMONICS_DEFAULT, samples_per_period=ip.SAMPLES_PER_PERIOD,
                              inertia="paper"):
     """casadi Function ``mean_axis_power(p, M_ref, cm_flap, cm_pitch) -> (P_flap, P_pitch, P_aero_flap,
     P_aero_pitch, P_inertial_flap, P_inertial_pitch, jacobians)`` of ONE wing (W).
 
-    p = :data:`marsflap.physics.casadi_kinematics.PARAMS` (8 x 1), M_ref = 0.5 rho U_ref^2 S c (N m),
+    p = :data:`marsflap.physics.inertial_power.PARAMS` (8 x 1), M_ref = 0.5 rho U_ref^2 S c (N m),
     cm_* the Fourier coefficients (2 H + 1) of the aerodynamic moment coefficients.  P_flap, P_pitch =
     <Xi(i_dot (M_in,i - M_ref C_M,i))> (eq. 15-17 on the summed axis power), P_aero_* = <Xi(-i_dot
     M_ref C_M,i)> (the flexible wing's aerodynamic power per axis), P_inertial_* = <Xi(i_dot M_in,i)>
     (eq. 16-17 on the inertial term alone, one period); then their exact Jacobians with
     respect to the stacked inputs [p, M_ref, cm_flap, cm_pitch]."""
-    ck.check_inertia(inertia)
+    ip.check_inertia(inertia)
     nc = n_coefficients(n_harmonics)
-    p = ca.SX.sym("p", len(ck.PARAMS))
+    p = ca.SX.sym("p", len(ip.PARAMS))
     M_ref = ca.SX.sym("M_ref")
     cf = ca.SX.sym("cm_flap", nc)
     cp = ca.SX.sym("cm_pitch", nc)
     tau = np.arange(int(samples_per_period)) / float(samples_per_period)
-    ex = ck._inertial_moment_power_expressions(p, tau, inertia)
+    ex = ip._inertial_moment_power_expressions(p, tau, inertia)
     dphi, dalpha, M_phi, M_alpha = ex[1], ex[4], ex[10], ex[11]
     B = ca.DM(basis(tau, n_harmonics))                       # nc x N
     Ma_flap = M_ref * (cf.T @ B)                             # 1 x N, air on wing
     Ma_pitch = M_ref * (cp.T @ B)
     N = float(len(tau))
-    outs = [ca.sum2(ck._positive(dphi * (M_phi - Ma_flap))) / N,
-            ca.sum2(ck._positive(dalpha * (M_alpha - Ma_pitch))) / N,
-            ca.sum2(ck._positive(-dphi * Ma_flap)) / N,
-            ca.sum2(ck._positive(-dalpha * Ma_pitch)) / N,
-            ca.sum2(ck._positive(dphi * M_phi)) / N,
-            ca.sum2(ck._positive(dalpha * M_alpha)) / N]
+    outs = [ca.sum2(ip._positive(dphi * (M_phi - Ma_flap))) / N,
+            ca.sum2(ip._positive(dalpha * (M_alpha - Ma_pitch))) / N,
+            ca.sum2(ip._positive(-dphi * Ma_flap)) / N,
+            ca.sum2(ip._positive(-dalpha * Ma_pitch)) / N,
+            ca.sum2(ip._positive(dphi * M_phi)) / N,
+            ca.sum2(ip._positive(dalpha * M_alpha)) / N]
     x = ca.vertcat(p, M_ref, cf, cp)
     jacs = [ca.jacobian(o, x) for o in outs]
     return ca.Function("mean_axis_power", [p, M_ref, cf, cp], outs + jacs,
@@ -244,7 +244,7 @@ _INERTIAL_TERMS = {
     #        p_alpha = alpha_dot I_alpha alpha_ddot = f^3 (m_w c_root^2/4) (A H')(A H'')
     "paper": {"flap": ((0.25, (3, 2, 2, 0, 1)),),
               "pitch": ((0.25, (3, 0, 0, 2, 1)),)},
-    # rigid-body (casadi_kinematics, Q_phi, Q_alpha): I_yy = m_w R^2/4, I_xx = m_w c_root^2/4,
+    # rigid-body (inertial_power, Q_phi, Q_alpha): I_yy = m_w R^2/4, I_xx = m_w c_root^2/4,
     # I_xy = m_w c_root R/(2 pi); phi_dot Q_phi = f^3 [Phi^2 I_yy e1 + Phi^2 I_xx e2 + Phi I_xy e3],
     # alpha_dot Q_alpha = f^3 [I_xx e1 + Phi I_xy e2 + Phi^2 I_xx e3]
     "rigid-body": {"flap": ((0.25, (3, 2, 2, 0, 1)), (0.25, (3, 2, 0, 2, 1)), (0.5 / np.pi, (3, 1, 1, 1, 1))),
@@ -259,16 +259,16 @@ def _shape_basis_function(inertia):
     """casadi Function ``(tau, theta) -> (E_flap, u_flap, E_pitch, u_pitch, dE_flap, du_flap, dE_pitch,
     du_pitch)`` of the shape functions at ONE phase tau = t f, theta = (kappa, delta, A) (f = Phi = 1, so
     phi_dot = G'(tau), alpha_dot = A H'(tau), ...; eq. 3-4 and their tau-derivatives by casadi AD, as in
-    :func:`marsflap.physics.casadi_kinematics.waveform_function`):
+    :func:`marsflap.physics.inertial_power.waveform_function`):
 
     * ``E_*`` (J x 1) the inertial basis rows of :data:`_INERTIAL_TERMS` (paper: G' G'' and
       A^2 H' H''; rigid-body: the three terms each of phi_dot Q_phi and alpha_dot Q_alpha);
     * ``u_*`` the rate shape of the axis (G', A H'); the aerodynamic rows are u times the Fourier basis;
     * ``d*`` their exact Jacobians with respect to theta, (J x 3) and (1 x 3)."""
-    ck.check_inertia(inertia)
+    ip.check_inertia(inertia)
     tau = ca.SX.sym("tau")
     th = ca.SX.sym("theta", 3)
-    _, dphi, ddphi, alpha, dalpha, ddalpha = ck.waveform_function()(tau, 1.0, 1.0, th[0], th[1], th[2])
+    _, dphi, ddphi, alpha, dalpha, ddalpha = ip.waveform_function()(tau, 1.0, 1.0, th[0], th[1], th[2])
     if inertia == "paper":
         rows_f = [dphi * ddphi]
         rows_p = [dalpha * ddalpha]
@@ -426,7 +426,7 @@ def _chunk_axis_power(kin, Mr, cmf, cmp_, shape, samples_per_period, inertia, pa
 
 
 def _mean_axis_power_numpy(P, Mr, cmf, cmp_, samples_per_period, inertia, partials, shape_partials):
-    """Vectorised core of :func:`mean_axis_power`: P (8, n) over :data:`ck.PARAMS`, Mr (n,), cm (n, nc).
+    """Vectorised core of :func:`mean_axis_power`: P (8, n) over :data:`ip.PARAMS`, Mr (n,), cm (n, nc).
     Designs are grouped by their waveform shape (kappa, delta, A) and taken in chunks of
     :data:`CHUNK_ELEMENTS` / N designs."""
     n, nc = cmf.shape
@@ -448,7 +448,7 @@ def _mean_axis_power_numpy(P, Mr, cmf, cmp_, samples_per_period, inertia, partia
         # a mean's partials with respect to the other axis' series (and the inertial means' with respect
         # to either) are zero: read-only broadcast views, no (n, nc) memory
         zero = np.broadcast_to(0.0, (n, nc))
-        names = list(ck.PARAMS) + ["M_ref"]
+        names = list(ip.PARAMS) + ["M_ref"]
         d = {o: {**{x: np.zeros(n) for x in names},
                  "cm_flap": np.zeros((n, nc)) if o in ("P_flap", "P_aero_flap") else zero,
                  "cm_pitch": np.zeros((n, nc)) if o in ("P_pitch", "P_aero_pitch") else zero}
@@ -456,7 +456,7 @@ def _mean_axis_power_numpy(P, Mr, cmf, cmp_, samples_per_period, inertia, partia
     for shape, idx in groups:
         for start in range(0, n if idx is None else len(idx), chunk):
             sl = slice(start, start + chunk) if idx is None else idx[start:start + chunk]
-            kin = {x: P[ck.PARAMS.index(x), sl] for x in _COEF_PARAMS}
+            kin = {x: P[ip.PARAMS.index(x), sl] for x in _COEF_PARAMS}
             v, dd = _chunk_axis_power(kin, Mr[sl], cmf[sl], cmp_[sl], shape, N, inertia, partials,
                                       shape_partials, B)
             for o in OUTPUTS:
@@ -475,7 +475,7 @@ def moment_reference(rho, U_ref, S, c):
 
 def mean_axis_power(f, Phi, R, c_root, m_w, rho, U_ref, S, c, cm_flap, cm_pitch,
                     kappa=waveforms.KAPPA_DEFAULT, delta=waveforms.DELTA_DEFAULT,
-                    A=waveforms.PITCH_AMPLITUDE_DEFAULT, samples_per_period=ck.SAMPLES_PER_PERIOD,
+                    A=waveforms.PITCH_AMPLITUDE_DEFAULT, samples_per_period=ip.SAMPLES_PER_PERIOD,
                     inertia="paper", partials=True, shape_partials=True, error=ValueError):
     """Eq. 15-17 per axis of one wing from phase-resolved aerodynamic moments, vectorised over designs.
 
@@ -501,11 +501,11 @@ def mean_axis_power(f, Phi, R, c_root, m_w, rho, U_ref, S, c, cm_flap, cm_pitch,
         raise error(f"coefficient vectors must have odd length 2 H + 1; got {nc}")
     for name, v, units in (("rho", rho, "kg/m**3"), ("U_ref", U_ref, "m/s"), ("S", S, "m**2"), ("c", c, "m")):
         check_range(name, v, 0.0, None, low_inclusive=False, error=error, units=units)
-    ck.check_parameters(error, f=f, Phi=Phi, R=R, c_root=c_root, m_w=m_w, kappa=kappa, delta=delta, A=A)
+    ip.check_parameters(error, f=f, Phi=Phi, R=R, c_root=c_root, m_w=m_w, kappa=kappa, delta=delta, A=A)
     for name, v in (("cm_flap", cm_flap), ("cm_pitch", cm_pitch)):
         if not np.all(np.isfinite(v)):
             raise error(f"{name} must be finite")
-    P = ck._stack(f, Phi, R, c_root, m_w, kappa, delta, A)
+    P = ip._stack(f, Phi, R, c_root, m_w, kappa, delta, A)
     n = max(P.shape[1], cm_flap.shape[0])
     P = np.broadcast_to(P, (P.shape[0], n)) if P.shape[1] == 1 else P
     cmf = np.broadcast_to(cm_flap, (n, nc))

@@ -8,7 +8,7 @@ them, their partial derivatives.
 
 Actuator loads per wing and axis (flap phi, pitch alpha)
 --------------------------------------------------------
-The inertial histories are those of :mod:`marsflap.physics.casadi_kinematics` (eq. 3-4, 15):
+The inertial histories are those of :mod:`marsflap.physics.inertial_power` (eq. 3-4, 15):
 M_in(t) = I phi_ddot, p_in(t) = phi_dot I phi_ddot with I_phi = m_w R^2/4, I_alpha = m_w c_root^2/4.
 For the waveforms of eq. 3-4 every peak and mean is a monomial in the kinematic parameters times a
 shape constant that depends on (kappa, delta, A) only::
@@ -51,7 +51,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from . import casadi_kinematics as ck
+from . import inertial_power as ip
 from . import waveforms
 
 #: the mission design defaults, shared by ``explore.mission`` (solve_mission, minimise_gross_mass) and
@@ -274,15 +274,15 @@ def mass_closure(mass_required, mass):
 # ---- shape constants of the waveforms -----------------------------------------------------------
 @lru_cache(maxsize=None)
 def waveform_factors(kappa=waveforms.KAPPA_DEFAULT, delta=waveforms.DELTA_DEFAULT,
-                     A=waveforms.PITCH_AMPLITUDE_DEFAULT, samples_per_period=ck.SAMPLES_PER_PERIOD):
+                     A=waveforms.PITCH_AMPLITUDE_DEFAULT, samples_per_period=ip.SAMPLES_PER_PERIOD):
     """Shape constants of the eq. 3-4 histories (see the module docstring), from casadi.
 
     Returns ``{axis: {"C_M", "C_P", "C_V", "C_N", "C_Ppos", "C_3"}}`` for axis flap and pitch:
     flap with f = Phi = 1 (so values scale with Phi f^2, Phi^2 f^3, Phi f), pitch with f = 1 and the
     given A.  C_N (mean negative part) and C_Ppos (mean positive part) of p/I are equal to round-off
     for periodic motion."""
-    ck.check_parameters(ValueError, kappa=kappa, delta=delta, A=A)
-    fun = ck.waveform_function()
+    ip.check_parameters(ValueError, kappa=kappa, delta=delta, A=A)
+    fun = ip.waveform_function()
     n = int(samples_per_period)
     tau = np.arange(n) / n                                     # one period, f = 1 Hz
     wf = fun.map(n)

@@ -2,7 +2,7 @@
 
 Plain numpy functions (complex-step safe) that :class:`~marsflap.components.flapping_power.FlappingPower`
 and :class:`~marsflap.components.battery_endurance.BatteryEndurance` wrap.  The inertial terms are in
-:mod:`marsflap.physics.casadi_kinematics`.
+:mod:`marsflap.physics.inertial_power`.
 
 Decomposition of the rigid-wing power (Fig. 9)
 ----------------------------------------------
@@ -28,7 +28,7 @@ those of the marsflap variables; their values come from the value functions belo
 import numpy as np
 
 from . import axis_power
-from . import casadi_kinematics as ck
+from . import inertial_power as ip
 from . import waveforms
 
 
@@ -121,7 +121,7 @@ def vehicle_power_partials(P_inertial_flap, P_inertial_pitch, P_aero_flap, P_aer
 #: per-wing outputs of :func:`flapping_power` and the inertial/aerodynamic term each is
 WING_TERMS = {"P_inertial_flap_wing": "P_inertial_flap", "P_inertial_pitch_wing": "P_inertial_pitch",
               "P_aero_flap_wing": "P_aero_flap", "P_aero_pitch_wing": "P_aero_pitch"}
-#: the waveform inputs of :func:`flapping_power` and the casadi parameter each is (casadi_kinematics.PARAMS)
+#: the waveform inputs of :func:`flapping_power` and the casadi parameter each is (inertial_power.PARAMS)
 _CASADI_NAME = {"f": "f", "Phi": "Phi", "R": "R", "c_root": "c_root", "kappa": "kappa", "delta": "delta",
                 "pitch_amplitude": "A"}
 
@@ -129,11 +129,11 @@ _CASADI_NAME = {"f": "f", "Phi": "Phi", "R": "R", "c_root": "c_root", "kappa": "
 def flapping_power(mass, wing_mass_fraction, f, Phi, R, c_root, rho, U_ref, S, CP_aero_flap, CP_aero_pitch,
                    kappa=waveforms.KAPPA_DEFAULT, delta=waveforms.DELTA_DEFAULT,
                    pitch_amplitude=waveforms.PITCH_AMPLITUDE_DEFAULT,
-                   samples_per_period=ck.SAMPLES_PER_PERIOD, inertia="paper", partials=True, error=ValueError):
+                   samples_per_period=ip.SAMPLES_PER_PERIOD, inertia="paper", partials=True, error=ValueError):
     """Eq. 15-19: the power of a two-winged flapping vehicle with its derivatives.
 
     Values: ``m_w`` (one wing, :func:`wing_mass`); per wing the cycle-mean positive inertial flap and
-    pitch power (eq. 2, 15-17, :func:`marsflap.physics.casadi_kinematics.mean_positive_inertial_power_with_partials`
+    pitch power (eq. 2, 15-17, :func:`marsflap.physics.inertial_power.mean_positive_inertial_power_with_partials`
     under the ``inertia`` model) and aerodynamic flap and pitch power (:func:`aero_power` of
     CP_aero_flap, CP_aero_pitch), named as :data:`WING_TERMS`; and the vehicle powers of
     :func:`vehicle_power` (eq. 18-19).  ``partials[output][input]`` by the chain rule over those
@@ -144,7 +144,7 @@ def flapping_power(mass, wing_mass_fraction, f, Phi, R, c_root, rho, U_ref, S, C
     m_w = mw_val["m_w"]
     kin = {"f": f, "Phi": Phi, "R": R, "c_root": c_root, "kappa": kappa, "delta": delta,
            "pitch_amplitude": pitch_amplitude}
-    inert, inert_d = ck.mean_positive_inertial_power_with_partials(
+    inert, inert_d = ip.mean_positive_inertial_power_with_partials(
         m_w=m_w, **{_CASADI_NAME[k]: v for k, v in kin.items()}, samples_per_period=samples_per_period,
         error=error, inertia=inertia, partials=partials)
     aero = {axis: aero_power_partials(cp, rho, U_ref, S)
@@ -186,11 +186,11 @@ def flapping_power(mass, wing_mass_fraction, f, Phi, R, c_root, rho, U_ref, S, C
 def flapping_power_dependencies(inertia="paper"):
     """{output: sorted inputs} of the non-zero partials of :func:`flapping_power` under ``inertia``
     (the sparsity a component declares), from the same dependency tables as its chain rule."""
-    ck.check_inertia(inertia)
+    ip.check_inertia(inertia)
     casadi_to_input = {v: k for k, v in _CASADI_NAME.items()}
     mw = {"mass", "wing_mass_fraction"}
     inert = {out: {x for p in params for x in (mw if p == "m_w" else {casadi_to_input[p]})}
-             for out, params in ck.INERTIAL_DEPENDENCIES[inertia].items()}
+             for out, params in ip.INERTIAL_DEPENDENCIES[inertia].items()}
     wing = {"P_inertial_flap_wing": inert["P_flap"], "P_inertial_pitch_wing": inert["P_pitch"],
             "P_aero_flap_wing": {"CP_aero_flap", "rho", "U_ref", "S"},
             "P_aero_pitch_wing": {"CP_aero_pitch", "rho", "U_ref", "S"}}
@@ -282,7 +282,7 @@ def _chain_vehicle(wing, d_wing, table, mass):
 def flapping_power_eq18(mass, wing_mass_fraction, f, Phi, R, c_root, rho, U_ref, S, c, CM_flap_harmonics,
                         CM_pitch_harmonics, kappa=waveforms.KAPPA_DEFAULT, delta=waveforms.DELTA_DEFAULT,
                         pitch_amplitude=waveforms.PITCH_AMPLITUDE_DEFAULT,
-                        samples_per_period=ck.SAMPLES_PER_PERIOD, inertia="paper", partials=True, shape_partials=True,
+                        samples_per_period=ip.SAMPLES_PER_PERIOD, inertia="paper", partials=True, shape_partials=True,
                         error=ValueError):
     """Eq. 15-19 with the positive part taken of the summed axis power (``power_model='eq16-18'``).
 
@@ -358,7 +358,7 @@ def flapping_power_eq18_dependencies(inertia="paper"):
     """{output: sorted inputs} of the non-zero partials of :func:`flapping_power_eq18` under ``inertia``
     (the sparsity a component declares): each axis term sees its own axis' inertial parameters (all of
     them with the rigid-body inertia), the flow (rho, U_ref, S, c) and its own moment series."""
-    ck.check_inertia(inertia)
+    ip.check_inertia(inertia)
     casadi_to_input = {v: k for k, v in _CASADI_NAME.items()}
     mw = {"mass", "wing_mass_fraction"}
     flow = {"rho", "U_ref", "S", "c"}
@@ -366,7 +366,7 @@ def flapping_power_eq18_dependencies(inertia="paper"):
     def inputs(params):
         return {x for p in params for x in (mw if p == "m_w" else {casadi_to_input[p]})}
 
-    inert = {out: inputs(params) for out, params in ck.INERTIAL_DEPENDENCIES[inertia].items()}
+    inert = {out: inputs(params) for out, params in ip.INERTIAL_DEPENDENCIES[inertia].items()}
     rate = {"flap": inputs(("f", "Phi", "kappa")), "pitch": inputs(("f", "delta", "A"))}
     wing = {"P_inertial_flap_wing": inert["P_flap"], "P_inertial_pitch_wing": inert["P_pitch"],
             "P_aero_flap_wing": rate["flap"] | flow | {"CM_flap_harmonics"},

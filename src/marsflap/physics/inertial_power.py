@@ -50,7 +50,7 @@ moments the drive must apply (no potential, dT/dphi = 0):
 and the inertial powers p_phi = phi_dot Q_phi, p_alpha = alpha_dot Q_alpha (their sum is dT/dt), taken
 positive per axis (eq. 16-17) and averaged (eq. 2) like the paper's.  The terms beyond the paper's are
 the alpha-dependent flap inertia, the product of inertia (flap-pitch coupling of the moments) and
-the centrifugal pitch moment.  ``tests/physics/test_casadi_kinematics.py`` checks Q and the powers
+the centrifugal pitch moment.  ``tests/physics/test_inertial_power.py`` checks Q and the powers
 against an independent numpy computation (quadrature over the planform, finite differences of the
 Lagrangian).  With I_xy and I_xx sin^2 alpha positive on average, the rigid-body inertial power is
 above the paper's (5-20 % on the 36 designs of Table 3; largest at low AR, where c_root/R is large).
@@ -63,7 +63,7 @@ model holds for it too: against 32768 samples per period, 1000 samples are withi
 
 The time derivatives phi_dot, phi_ddot, ... are taken by casadi's automatic differentiation of the
 symbolic eq. 3-4 with respect to t (they match the hand-written derivatives of
-:mod:`marsflap.physics.waveforms` to round-off; ``tests/physics/test_casadi_kinematics.py`` checks it).
+:mod:`marsflap.physics.waveforms` to round-off; ``tests/physics/test_inertial_power.py`` checks it).
 
 Cycle mean and its derivatives
 ------------------------------
