@@ -33,7 +33,7 @@ import numpy as np  # noqa: E402
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import save_figure, write_csv  # noqa: E402
 from marsflap.api import size_design  # noqa: E402
-from marsflap.physics import axis_power as ap  # noqa: E402
+from marsflap.physics import moment_harmonics as mh  # noqa: E402
 from marsflap.surrogate.phase_model import load_phase_model  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -85,7 +85,7 @@ def histories(phase_surrogate="default", records_dir=RECORDS, surrogate="default
         x = np.array([[ASPECT_RATIO, K * _k_factor(model), Re]])
         coeffs, _ = model.predict(x)
         cl = coeffs[0, 0]
-        row = {"mass_g": m * 1e3, "Re": Re, "tau": tau, "CL_surrogate": ap.evaluate(cl, tau),
+        row = {"mass_g": m * 1e3, "Re": Re, "tau": tau, "CL_surrogate": mh.evaluate(cl, tau),
                "CL_mean_surrogate": float(cl[0]), "ns": None, "CL_mean_ns": None, "rms_over_amplitude": None}
         found = find_ns_history(records_dir, m, ASPECT_RATIO, K)
         if found:
@@ -96,7 +96,7 @@ def histories(phase_surrogate="default", records_dir=RECORDS, surrogate="default
             row.update(ns={"phase": np.asarray(binned["phase"]), "CL": ns, "record": name},
                        CL_mean_ns=float(ns.mean()))
             amp = 0.5 * (ns.max() - ns.min())
-            row["rms_over_amplitude"] = float(np.sqrt(np.mean((ap.bin_means_of(cl, ns.size) - ns) ** 2)) / amp)
+            row["rms_over_amplitude"] = float(np.sqrt(np.mean((mh.bin_means_of(cl, ns.size) - ns) ** 2)) / amp)
         rows.append(row)
     return rows, model.manifest.get("label", phase_surrogate)
 

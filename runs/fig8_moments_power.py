@@ -35,6 +35,7 @@ from marsflap.groups.hover_vehicle import solve_hover_vehicle  # noqa: E402
 from marsflap.surrogate.registry import model_label  # noqa: E402
 from marsflap.physics import inertial_power as ip  # noqa: E402
 from marsflap.physics import axis_power as ap  # noqa: E402
+from marsflap.physics import moment_harmonics as mh  # noqa: E402
 from marsflap.physics.wing import k_convention_factor  # noqa: E402
 from marsflap.surrogate.phase_model import QUANTITIES, load_phase_model  # noqa: E402
 
@@ -53,7 +54,7 @@ def compute(mass=0.01, aspect_ratio=4.0, k=0.2, samples_per_period=400, phase_su
     x = np.array([[aspect_ratio, k * k_convention_factor("paper", model.k_convention), v["Re"]]])
     coeffs = model.predict(x)[0][0]                         # (quantity, 2 H + 1)
     M_ref = ap.moment_reference(v["rho"], v["U_ref"], v["S"], v["c"])
-    cm = {q: ap.evaluate(coeffs[j], np.asarray(h["tau"]) % 1.0) for j, q in enumerate(QUANTITIES)}
+    cm = {q: mh.evaluate(coeffs[j], np.asarray(h["tau"]) % 1.0) for j, q in enumerate(QUANTITIES)}
     aero = {
         "M_flap": -cm["CM_flap"] * M_ref,                    # actuator against the air, N m
         "M_pitch": -cm["CM_pitch"] * M_ref,

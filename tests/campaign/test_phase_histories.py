@@ -10,7 +10,7 @@ import pytest
 
 from marsflap.campaign.records import read_record
 from marsflap.cfd.design import FlappingDesign
-from marsflap.physics import axis_power as ap
+from marsflap.physics import moment_harmonics as mh
 
 ROOT = Path(__file__).resolve().parents[2]
 RECORDS = [ROOT / "runs/results/resolution_study/AR4_k0.4_Re1225/cases/mesh_extra-fine_Co1_P2.json",
@@ -27,10 +27,10 @@ def test_histories_reproduce_the_recorded_power_means(path):
     q = 0.5 * design.rho * design.U_ref ** 2 * design.S
     means = rec["means"]["periods-2-n"]
     for name, rate, key in (("CM_flap", dphi, "CP_aero_flap"), ("CM_pitch", dalpha, "CP_aero_pitch")):
-        series = ap.harmonics_from_bins(np.asarray(binned[name]), ap.N_HARMONICS_DEFAULT, phase=binned["phase"])
-        moment = ap.evaluate(series, tau) * q * design.c
+        series = mh.harmonics_from_bins(np.asarray(binned[name]), mh.N_HARMONICS_DEFAULT, phase=binned["phase"])
+        moment = mh.evaluate(series, tau) * q * design.c
         cp = np.mean(np.maximum(-rate * moment, 0.0)) / (q * design.U_ref)
         assert cp == pytest.approx(means[key], rel=5e-4), name
         # H = 16 holds the histories to a few percent of their amplitude
-        assert ap.reconstruction_error(np.asarray(binned[name]), ap.N_HARMONICS_DEFAULT)[0] < 0.03
+        assert mh.reconstruction_error(np.asarray(binned[name]), mh.N_HARMONICS_DEFAULT)[0] < 0.03
     assert np.mean(binned["CL"]) == pytest.approx(means["CL"], rel=1e-6)

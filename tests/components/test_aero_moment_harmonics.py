@@ -7,7 +7,7 @@ from openmdao.utils.assert_utils import assert_check_partials
 from partials_helpers import run_component
 
 from marsflap.components.aero_moment_harmonics import AeroMomentHarmonics
-from marsflap.physics import axis_power as ap
+from marsflap.physics import moment_harmonics as mh
 from marsflap.surrogate.network import ModelFileError
 
 X = {"aspect_ratio": np.array([2.5, 4.0, 5.5]), "reduced_frequency": np.array([0.25, 0.4, 0.55]),
@@ -31,9 +31,9 @@ def test_series_reproduce_the_quasi_steady_histories():
                          complex_step=False)
     tau = (np.arange(64) + 0.5) / 64
     for i in range(3):
-        cf, cp, h = ap.quasi_steady_moment_harmonics(X["aspect_ratio"][i], X["reduced_frequency"][i], X["Re"][i])
+        cf, cp, h = mh.quasi_steady_moment_harmonics(X["aspect_ratio"][i], X["reduced_frequency"][i], X["Re"][i])
         for name, ref in (("CM_flap_harmonics", cf), ("CM_pitch_harmonics", cp)):
-            got, want = ap.evaluate(prob.get_val(name)[i], tau), ap.evaluate(ref, tau)
+            got, want = mh.evaluate(prob.get_val(name)[i], tau), mh.evaluate(ref, tau)
             amp = 0.5 * (want.max() - want.min())
             assert np.sqrt(np.mean((got - want) ** 2)) < 0.02 * amp, (i, name)
         assert prob.get_val("CL_harmonics")[i, 0] == pytest.approx(np.mean(h["CL"]), rel=5e-3)

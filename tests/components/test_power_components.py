@@ -142,9 +142,9 @@ def test_battery_endurance_bad_input_never_gives_inf_or_nan(name, value, match):
 
 
 def _eq18_inputs(seed=0, n_harmonics=4):
-    from marsflap.physics import axis_power as ap
+    from marsflap.physics import moment_harmonics as mh
     rng = np.random.default_rng(seed)
-    nc = ap.n_coefficients(n_harmonics)
+    nc = mh.n_coefficients(n_harmonics)
     inputs = {k: v for k, v in POWER_INPUTS.items() if not k.startswith("CP_")}
     inputs.update(c=np.array([0.0195, 0.0595, 0.123]),
                   CM_flap_harmonics=0.3 * rng.normal(size=(N, nc)),
@@ -168,7 +168,7 @@ def test_eq18_power_model_partials_complex_step():
 def test_eq18_power_model_is_below_its_upper_bound_and_equals_it_without_competition():
     """eq. 16-18 <= the four-term sum; with the aerodynamic series equal to the upper-bound model's
     inputs on the same histories, the upper-bound output equals FlappingPower(upper-bound)."""
-    from marsflap.physics import axis_power as ap
+    from marsflap.physics import moment_harmonics as mh
     inputs = _eq18_inputs(2)
     prob = run_component(FlappingPower(num_nodes=N, power_model="eq16-18", n_harmonics=4), inputs,
                          complex_step=False)
@@ -183,7 +183,7 @@ def test_eq18_power_model_is_below_its_upper_bound_and_equals_it_without_competi
                      CP_aero_pitch=prob.get_val("P_aero_pitch_wing") / qp)
     ub = run_component(FlappingPower(num_nodes=N), ub_inputs, complex_step=False)
     np.testing.assert_allclose(ub.get_val("P_total"), bound, rtol=1e-12)
-    assert ap.n_coefficients(4) == prob.get_val("CM_flap_harmonics").shape[1]
+    assert mh.n_coefficients(4) == prob.get_val("CM_flap_harmonics").shape[1]
 
 
 def test_eq18_power_model_rejects_bad_input():

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from marsflap.physics import axis_power as ap
+from marsflap.physics import moment_harmonics as mh
 from marsflap.physics import inertial_power as ip
 from marsflap.physics import quasi_steady as qs
 
@@ -13,30 +14,30 @@ FLOW = dict(rho=0.017, U_ref=12.0, S=0.014, c=0.07)
 
 def _coefficients(seed=0, h=8, scale=0.4):
     rng = np.random.default_rng(seed)
-    return scale * rng.normal(size=ap.n_coefficients(h)), scale * rng.normal(size=ap.n_coefficients(h))
+    return scale * rng.normal(size=mh.n_coefficients(h)), scale * rng.normal(size=mh.n_coefficients(h))
 
 
 def test_bin_means_and_harmonics_are_inverse_and_recover_point_values():
     c, _ = _coefficients(h=12)
-    np.testing.assert_allclose(ap.harmonics_from_bins(ap.bin_means_of(c, 64), 12), c, atol=1e-13)
+    np.testing.assert_allclose(mh.harmonics_from_bins(mh.bin_means_of(c, 64), 12), c, atol=1e-13)
     # bin averages of a smooth periodic signal, taken on a fine grid: the series returns POINT values
     fine = (np.arange(64 * 256) + 0.5) / (64 * 256)
     signal = np.exp(np.sin(2 * np.pi * fine)) + 0.3 * np.cos(6 * np.pi * fine)
     bins = signal.reshape(64, 256).mean(axis=1)
-    series = ap.evaluate(ap.harmonics_from_bins(bins, 16), fine)
+    series = mh.evaluate(mh.harmonics_from_bins(bins, 16), fine)
     assert np.max(np.abs(series - signal)) < 1e-7
     # without the sinc correction the same series is off by the bin averaging (~1e-3 here)
-    naive = ap.harmonics_from_samples(bins, 16)
-    assert np.max(np.abs(ap.evaluate(naive, fine - 0.5 / 64) - signal)) > 1e-4
-    err_max, err_rms = ap.reconstruction_error(bins, 16)
+    naive = mh.harmonics_from_samples(bins, 16)
+    assert np.max(np.abs(mh.evaluate(naive, fine - 0.5 / 64) - signal)) > 1e-4
+    err_max, err_rms = mh.reconstruction_error(bins, 16)
     assert err_max < 1e-8 and err_rms <= err_max
 
 
 def test_harmonic_order_is_checked():
     with pytest.raises(ValueError, match="n_harmonics = 32 must be below n_bins/2 = 32"):
-        ap.harmonics_from_bins(np.zeros(64), 32)
+        mh.harmonics_from_bins(np.zeros(64), 32)
     with pytest.raises(ValueError, match="phase must hold the uniform bin centres"):
-        ap.harmonics_from_bins(np.zeros(8), 2, phase=np.arange(8) / 8)
+        mh.harmonics_from_bins(np.zeros(8), 2, phase=np.arange(8) / 8)
 
 
 @pytest.mark.parametrize("inertia", ip.INERTIA_MODELS)
@@ -45,7 +46,7 @@ def test_axis_power_matches_an_independent_numpy_mean(inertia):
     v, _ = ap.mean_axis_power(**KIN, **FLOW, cm_flap=cf, cm_pitch=cp, inertia=inertia, partials=False)
     h = ip.inertial_time_history(**KIN, samples_per_period=ip.SAMPLES_PER_PERIOD, n_periods=1, inertia=inertia)
     M_ref = 0.5 * FLOW["rho"] * FLOW["U_ref"] ** 2 * FLOW["S"] * FLOW["c"]
-    Mf, Mp = M_ref * ap.evaluate(cf, h["tau"]), M_ref * ap.evaluate(cp, h["tau"])
+    Mf, Mp = M_ref * mh.evaluate(cf, h["tau"]), M_ref * mh.evaluate(cp, h["tau"])
     expect = {"P_flap": h["phi_dot"] * (h["M_flap"] - Mf), "P_pitch": h["alpha_dot"] * (h["M_pitch"] - Mp),
               "P_aero_flap": -h["phi_dot"] * Mf, "P_aero_pitch": -h["alpha_dot"] * Mp}
     for name, p in expect.items():
@@ -70,7 +71,7 @@ def test_axis_power_bounds_and_limits():
 def test_quasi_steady_series_keep_the_positive_part_means_of_the_model(k, Re):
     """The aerodynamic-only means of the quasi-steady moment series equal quasi_steady.evaluate's
     positive-part power coefficients (nondimensional wing: c = U_ref = rho = 1, S = R = AR)."""
-    cf, cp, h = ap.quasi_steady_moment_harmonics(4.0, k, Re, n_harmonics=31)
+    cf, cp, h = mh.quasi_steady_moment_harmonics(4.0, k, Re, n_harmonics=31)
     ev = qs.evaluate(4.0, k, Re)
     v, _ = ap.mean_axis_power(f=h["f"], Phi=h["Phi"], R=4.0, c_root=4.0 / np.pi, m_w=1e-9, rho=1.0,
                               U_ref=1.0, S=4.0, c=1.0, cm_flap=cf, cm_pitch=cp, partials=False)
@@ -169,7 +170,7 @@ def test_numpy_means_and_jacobian_equal_the_casadi_graph(inertia):
     several waveform shapes (kappa, delta, A) and split into chunks."""
     rng = np.random.default_rng(7)
     n, h = 9, 4
-    nc = ap.n_coefficients(h)
+    nc = mh.n_coefficients(h)
     kin = dict(f=rng.uniform(10, 50, n), Phi=rng.uniform(0.3, 1.2, n), R=rng.uniform(0.05, 0.3, n),
                c_root=rng.uniform(0.02, 0.1, n), m_w=rng.uniform(1e-4, 1e-3, n),
                kappa=np.repeat([0.01, 0.3, 0.01], 3), delta=np.repeat([2.0, 1.5, 1.5], 3), A=np.full(n, 0.7))

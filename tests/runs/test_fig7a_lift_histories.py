@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from script_loader import load_script
 
-from marsflap.physics import axis_power as ap
+from marsflap.physics import moment_harmonics as mh
 
 
 def test_histories_against_a_matching_record_and_pending_ones(tmp_path):
@@ -15,9 +15,9 @@ def test_histories_against_a_matching_record_and_pending_ones(tmp_path):
     rows, label = mod.histories("quasi-steady", tmp_path, masses=(0.01, 0.1))
     assert all(r["ns"] is None for r in rows) and "low fidelity" in label
     # an NS record of the 10 g design whose bins are the quasi-steady history itself: distance ~ 0
-    cf, cp, h = ap.quasi_steady_moment_harmonics(4.0, 0.2, rows[0]["Re"], 16)
-    cl = ap.harmonics_from_samples(h["CL"], 16)
-    bins = ap.bin_means_of(cl, 64)
+    cf, cp, h = mh.quasi_steady_moment_harmonics(4.0, 0.2, rows[0]["Re"], 16)
+    cl = mh.harmonics_from_samples(h["CL"], 16)
+    bins = mh.bin_means_of(cl, 64)
     R, c = 0.3, 0.075                                  # AR 4; Phi from eq. 13 as printed, k 0.2
     rec = {"status": "done", "point": {"mass": 0.01, "R": R, "c": c, "Phi": 1.0 / (2 * 0.2 * 4.0)},
            "histories": {"phase_binned": {"phase": ((np.arange(64) + 0.5) / 64).tolist(), "CL": bins.tolist()}}}

@@ -3,8 +3,8 @@
 import numpy as np
 import openmdao.api as om
 
-from ..physics import axis_power as ap
 from ..physics import inertial_power as ip
+from ..physics import moment_harmonics as mh
 from ..physics.power import (POWER_MODELS, WING_MASS_FRACTION_DEFAULT, flapping_power, flapping_power_dependencies,
                              flapping_power_eq18, flapping_power_eq18_dependencies)
 from ..physics.validation import check_range
@@ -115,7 +115,7 @@ class FlappingPower(om.ExplicitComponent):
         self.options.declare("power_model", default="upper-bound", values=POWER_MODELS,
                              desc="'upper-bound': the four positive parts summed; 'eq16-18': the positive part of "
                                   "each axis' summed power from phase-resolved aerodynamic moments")
-        self.options.declare("n_harmonics", default=ap.N_HARMONICS_DEFAULT, types=int, lower=0,
+        self.options.declare("n_harmonics", default=mh.N_HARMONICS_DEFAULT, types=int, lower=0,
                              desc="harmonics of the aerodynamic moment series (power_model='eq16-18')")
 
     def setup(self):
@@ -138,7 +138,7 @@ class FlappingPower(om.ExplicitComponent):
         self.add_input("S", val=0.014 * v, units="m**2", desc="planform area of one wing")
         eq18 = o["power_model"] == "eq16-18"
         if eq18:
-            nc = ap.n_coefficients(o["n_harmonics"])
+            nc = mh.n_coefficients(o["n_harmonics"])
             self.add_input("c", val=0.07 * v, units="m", desc="mean chord, the moment coefficients' length")
             for axis in ("flap", "pitch"):
                 self.add_input(f"CM_{axis}_harmonics", val=np.zeros((n, nc)), units=None,
@@ -173,7 +173,7 @@ class FlappingPower(om.ExplicitComponent):
         deps = (flapping_power_eq18_dependencies if eq18 else flapping_power_dependencies)(o["inertia"])
         #: output -> inputs of its declared partials (the physics function's sparsity)
         self._wrt = {out: [x for x in wrt if x in inputs] for out, wrt in deps.items()}
-        nc = ap.n_coefficients(o["n_harmonics"])
+        nc = mh.n_coefficients(o["n_harmonics"])
         for out, wrt in self._wrt.items():
             for x in wrt:
                 if x.endswith("_harmonics"):            # (n, nc) input: one row of nc entries per node

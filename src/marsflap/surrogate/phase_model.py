@@ -1,6 +1,6 @@
 """Phase-resolved surrogate: C_L(tau), C_M,flap(tau), C_M,pitch(tau) of one wing over (AR, k, Re).
 
-Each history is held as its Fourier series up to harmonic H (:mod:`marsflap.physics.axis_power`:
+Each history is held as its Fourier series up to harmonic H (:mod:`marsflap.physics.moment_harmonics`:
 ``[a_0, a_1 .. a_H, b_1 .. b_H]``, tau = t f).  The 3 (2 H + 1) coefficients of a case are reduced to
 a few principal components (proper orthogonal decomposition of the training cases' coefficients,
 each quantity scaled by its rms so that none dominates), and one network ensemble of the existing kind
@@ -17,7 +17,7 @@ were averaged over.
 A phase model lives in a model directory (:mod:`marsflap.surrogate.registry`) beside the scalar
 networks: ``phase.json`` (modes, mean, scales, harmonics, metrics, data hash) and ``phase_pc<k>.npz/.json``
 (one ensemble per score).  Data: NS records with phase-binned histories
-(:func:`records_phase_dataset`, bin means converted by :func:`marsflap.physics.axis_power.harmonics_from_bins`)
+(:func:`records_phase_dataset`, bin means converted by :func:`marsflap.physics.moment_harmonics.harmonics_from_bins`)
 or, LOW FIDELITY, the quasi-steady model (:func:`quasi_steady_phase_dataset`).
 """
 
@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..physics import axis_power as ap
+from ..physics import moment_harmonics as mh
 from ..physics import waveforms
 from ..physics.wing import R2_HAT, flap_amplitude, flap_frequency
 from . import grid
@@ -60,14 +60,14 @@ def coefficient_matrix(dataset, n_harmonics):
         raise ValueError(f"data set {dataset.name!r} has no phase coefficients for H = {n_harmonics} "
                          f"(missing {missing[0]} ...)")
     flat = np.column_stack([dataset.outputs[c] for c in cols])
-    return flat.reshape(dataset.n_cases, len(QUANTITIES), ap.n_coefficients(n_harmonics))
+    return flat.reshape(dataset.n_cases, len(QUANTITIES), mh.n_coefficients(n_harmonics))
 
 
 def phase_dataset(name, inputs, coefficients, case_ids, source, n_harmonics):
     """A :class:`Dataset` whose outputs are the coefficients (n, 3, 2 H + 1) and the cycle mean CL = a_0."""
     c = np.asarray(coefficients, dtype=float)
-    if c.shape[1:] != (len(QUANTITIES), ap.n_coefficients(n_harmonics)):
-        raise ValueError(f"coefficients must have shape (n, {len(QUANTITIES)}, {ap.n_coefficients(n_harmonics)}); "
+    if c.shape[1:] != (len(QUANTITIES), mh.n_coefficients(n_harmonics)):
+        raise ValueError(f"coefficients must have shape (n, {len(QUANTITIES)}, {mh.n_coefficients(n_harmonics)}); "
                          f"got {c.shape}")
     flat = c.reshape(c.shape[0], -1)
     outputs = {col: flat[:, j] for j, col in enumerate(coefficient_columns(n_harmonics))}
@@ -80,7 +80,7 @@ def phase_dataset(name, inputs, coefficients, case_ids, source, n_harmonics):
                    outputs=outputs, case_ids=list(case_ids), source=src)
 
 
-def quasi_steady_phase_dataset(levels=grid.LEVELS, n_harmonics=ap.N_HARMONICS_DEFAULT, k_convention="paper",
+def quasi_steady_phase_dataset(levels=grid.LEVELS, n_harmonics=mh.N_HARMONICS_DEFAULT, k_convention="paper",
                                seed=grid.SPLIT_SEED, n_test=None):
     """LOW FIDELITY: the quasi-steady model's histories on the training grid as a phase data set."""
     from ..physics import quasi_steady
@@ -88,8 +88,8 @@ def quasi_steady_phase_dataset(levels=grid.LEVELS, n_harmonics=ap.N_HARMONICS_DE
     cases = grid.grid_cases(levels)
     coeffs = []
     for _, ar, k, re in cases:
-        cm_f, cm_p, h = ap.quasi_steady_moment_harmonics(ar, k, re, n_harmonics, k_convention=k_convention)
-        coeffs.append([ap.harmonics_from_samples(h["CL"], n_harmonics), cm_f, cm_p])
+        cm_f, cm_p, h = mh.quasi_steady_moment_harmonics(ar, k, re, n_harmonics, k_convention=k_convention)
+        coeffs.append([mh.harmonics_from_samples(h["CL"], n_harmonics), cm_f, cm_p])
     ds = phase_dataset("quasi_steady_phase", {n: [c[i + 1] for c in cases] for i, n in enumerate(grid.INPUT_NAMES)},
                        np.array(coeffs), [c[0] for c in cases],
                        {"kind": "quasi-steady blade-element model", "fidelity": "low",
@@ -101,7 +101,7 @@ def quasi_steady_phase_dataset(levels=grid.LEVELS, n_harmonics=ap.N_HARMONICS_DE
     return ds
 
 
-def records_phase_dataset(records, name, n_harmonics=ap.N_HARMONICS_DEFAULT, source=None, split_seed=grid.SPLIT_SEED,
+def records_phase_dataset(records, name, n_harmonics=mh.N_HARMONICS_DEFAULT, source=None, split_seed=grid.SPLIT_SEED,
                           n_test=None):
     """A phase data set from campaign records (:mod:`marsflap.campaign.records` dicts, schema 2) that
     hold ``histories.phase_binned``; records without histories are skipped.  Inputs from each
@@ -112,7 +112,7 @@ def records_phase_dataset(records, name, n_harmonics=ap.N_HARMONICS_DEFAULT, sou
         if not binned or rec.get("status") != "done":
             continue
         point = rec["point"]
-        c = [ap.harmonics_from_bins(np.asarray(binned[q]), n_harmonics, phase=binned["phase"]) for q in QUANTITIES]
+        c = [mh.harmonics_from_bins(np.asarray(binned[q]), n_harmonics, phase=binned["phase"]) for q in QUANTITIES]
         rows.append(([point["aspect_ratio"], point["reduced_frequency"], point["Re"]], c))
         ids.append(rec["case_id"])
     if not rows:
@@ -151,7 +151,7 @@ def history_metrics(true_c, pred_c, x, n_bins=64, k_convention="paper"):
     out = {"CL_mean_eq7": eq7_errors(true_c[:, 0, 0], pred_c[:, 0, 0])}
     tau = (np.arange(n_bins) + 0.5) / n_bins
     for j, q in enumerate(QUANTITIES):
-        t_h, p_h = ap.evaluate(true_c[:, j], tau), ap.evaluate(pred_c[:, j], tau)
+        t_h, p_h = mh.evaluate(true_c[:, j], tau), mh.evaluate(pred_c[:, j], tau)
         amp = 0.5 * (t_h.max(axis=1) - t_h.min(axis=1))
         rel = np.sqrt(np.mean((p_h - t_h) ** 2, axis=1)) / np.where(amp > 0, amp, 1.0)
         out[f"{q}_history_rms_over_amplitude"] = {"max": float(rel.max()), "mean": float(rel.mean())}
@@ -161,8 +161,8 @@ def history_metrics(true_c, pred_c, x, n_bins=64, k_convention="paper"):
     for i in range(len(x)):
         rates = dict(zip(("flap", "pitch"), nondimensional_rates(x[i, 0], x[i, 1], n, k_convention)))
         for j, axis in ((1, "flap"), (2, "pitch")):
-            cp_true[axis].append(np.mean(np.maximum(-rates[axis] * ap.evaluate(true_c[i, j], tau_s), 0.0)))
-            cp_pred[axis].append(np.mean(np.maximum(-rates[axis] * ap.evaluate(pred_c[i, j], tau_s), 0.0)))
+            cp_true[axis].append(np.mean(np.maximum(-rates[axis] * mh.evaluate(true_c[i, j], tau_s), 0.0)))
+            cp_pred[axis].append(np.mean(np.maximum(-rates[axis] * mh.evaluate(pred_c[i, j], tau_s), 0.0)))
     for axis in ("flap", "pitch"):
         out[f"CP_aero_{axis}_from_histories_eq7"] = eq7_errors(np.array(cp_true[axis]), np.array(cp_pred[axis]))
     return out
@@ -181,7 +181,7 @@ class PhaseModel:
 
     @property
     def nc(self):
-        return ap.n_coefficients(self.n_harmonics)
+        return mh.n_coefficients(self.n_harmonics)
 
     @property
     def k_convention(self):
@@ -262,7 +262,7 @@ def _array_hash(arrays):
     return h.hexdigest()
 
 
-def train_phase_model(dataset, out_dir, n_harmonics=ap.N_HARMONICS_DEFAULT, energy=1.0 - 1e-5, max_modes=12,
+def train_phase_model(dataset, out_dir, n_harmonics=mh.N_HARMONICS_DEFAULT, energy=1.0 - 1e-5, max_modes=12,
                       n_members=5, seed=0, progress=False, **member_kwargs):
     """Fit the POD on the training cases of a phase data set, train one ensemble per kept score, write
     them and ``phase.json`` into ``out_dir`` and return the :class:`PhaseModel`.  Modes are kept
