@@ -28,7 +28,7 @@ os.environ.setdefault("OPENMDAO_REPORTS", "0")
 
 import numpy as np  # noqa: E402
 
-from marsflap.cli import parse_mass  # noqa: E402
+from marsflap.cli_arguments import parse_mass  # noqa: E402
 from marsflap.explore.optimise import (RE_MAX_DEFAULT, brute_force, build_design_problem,  # noqa: E402
                                        compare_with_grid, finite_difference_check, non_dominated,
                                        pareto_front, run_design)

@@ -24,7 +24,7 @@ LAYERS = {
     "components": 3,
     "groups": 4,
     "campaign": 5, "explore": 5,
-    "api": 6, "cli": 6, "n2": 6, "__main__": 6,
+    "api": 6, "cli": 6, "cli_arguments": 6, "n2": 6, "__main__": 6,
 }
 
 #: (importing module, imported module): why it is allowed for now.  Each entry must still occur (a

@@ -5,7 +5,8 @@ import sys
 import argparse
 import pytest
 
-from marsflap.cli import main, parse_mass
+from marsflap.cli import main
+from marsflap.cli_arguments import parse_mass
 
 
 @pytest.mark.parametrize("text, kg", [("10g", 0.01), ("0.5 kg", 0.5), ("250mg", 2.5e-4), ("1E1G", 0.01)])

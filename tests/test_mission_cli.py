@@ -8,7 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from marsflap.cli import main, parse_time
+from marsflap.cli import main
+from marsflap.cli_arguments import parse_time
 
 
 @pytest.mark.parametrize("text, s", [("30min", 1800.0), ("90 s", 90.0), ("1.5h", 5400.0)])

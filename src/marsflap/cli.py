@@ -12,73 +12,11 @@ With no arguments, ``marsflap size`` sizes the paper's showcase vehicle (10 g, A
 
 import argparse
 import json
-import math
 import os
 import re
 import sys
 
-_MASS_UNITS = {"mg": 1e-6, "g": 1e-3, "kg": 1.0}
-
-
-def _parse_quantity(text, what, units, examples):
-    """'<number><unit>' -> value in SI (the units' factors); errors name the quantity, the value and the
-    units allowed.  A number without a unit is refused (``--mass 10`` could mean 10 g or 10 kg), the
-    hint naming ``examples`` (two of the units)."""
-    allowed = ", ".join(units)
-    m = re.fullmatch(r"\s*([-+0-9.eE]+)\s*([a-zA-Z]*)\s*", str(text))
-    if not m:
-        raise argparse.ArgumentTypeError(f"{what} {text!r} is not a number with a unit ({allowed})")
-    value, unit = m.groups()
-    unit = unit.lower()
-    if not unit:
-        raise argparse.ArgumentTypeError(f"{what} {text.strip()}: give a unit, e.g. "
-                                         + " or ".join(f"{text.strip()}{u}" for u in examples))
-    if unit not in units:
-        raise argparse.ArgumentTypeError(f"{what} unit {unit!r} is unknown; allowed: {allowed}")
-    try:
-        x = float(value) * units[unit]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{what} {text!r} is not a number") from None
-    if not math.isfinite(x) or x <= 0:
-        raise argparse.ArgumentTypeError(f"{what} = {text} must be a positive finite value")
-    return x
-
-
-def parse_mass(text):
-    """'10g', '0.5 kg', '250mg' -> kg (a unit is required)."""
-    return _parse_quantity(text, "mass", _MASS_UNITS, ("g", "kg"))
-
-
-_TIME_UNITS = {"s": 1.0, "min": 60.0, "h": 3600.0}
-
-
-def parse_time(text):
-    """'30min', '90 s', '1.5h' -> s (a unit is required)."""
-    return _parse_quantity(text, "flight time", _TIME_UNITS, ("s", "min"))
-
-
-def _fraction(name):
-    def parse(text):
-        try:
-            v = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{name} {text!r} is not a number") from None
-        if not 0.0 <= v <= 1.0:
-            raise argparse.ArgumentTypeError(f"{name} = {text} is outside the allowed range [0, 1]")
-        return v
-    return parse
-
-
-def _positive(name):
-    def parse(text):
-        try:
-            v = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{name} {text!r} is not a number") from None
-        if not v > 0.0:
-            raise argparse.ArgumentTypeError(f"{name} = {text} is outside the allowed range (0, inf)")
-        return v
-    return parse
+from .cli_arguments import _fraction, _positive, parse_mass, parse_time
 
 
 def _mission(args):
