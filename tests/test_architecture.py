@@ -3,7 +3,8 @@
 * the installed library never runs git: run scripts may (``runs/_common.py``), ``src/marsflap`` may not;
 * imports run only downward through the layers
   physics <- cfd <- surrogate <- components <- groups <- campaign, explore <- api, cli, n2,
-  lazy (function-level) imports included, except the known exceptions listed below with their reason.
+  lazy (function-level) imports included, except the known exceptions listed below with their reason;
+* no module is over MAX_MODULE_LINES lines: a longer one is split by job (issue 21).
 """
 
 import ast
@@ -31,6 +32,9 @@ LAYERS = {
 #: fixed one fails the test until it is removed here).
 KNOWN_EXCEPTIONS = {
 }
+
+#: the most lines a module under src/marsflap may have (issue 21, item 4)
+MAX_MODULE_LINES = 450
 
 #: how a module could run git: the executable's name as a command or its first word, or a git library
 GIT_MODULES = ("git", "pygit2", "dulwich")
@@ -94,6 +98,31 @@ def test_imports_run_only_downward():
     assert not upward, "imports that run up the layers:\n" + "\n".join(upward)
     stale = sorted(set(KNOWN_EXCEPTIONS) - seen)
     assert not stale, f"these exceptions no longer occur, remove them from KNOWN_EXCEPTIONS: {stale}"
+
+
+def _too_long(paths, limit=MAX_MODULE_LINES):
+    """(path, lines) of each file in ``paths`` with more than ``limit`` lines."""
+    out = []
+    for path in paths:
+        n = len(path.read_text().splitlines())
+        if n > limit:
+            out.append((path, n))
+    return out
+
+
+def test_no_module_is_over_the_line_limit():
+    long = [f"{path.relative_to(SRC.parent)}: {n} lines" for path, n in
+            _too_long(path for _, path, _ in _modules())]
+    assert not long, (f"modules over {MAX_MODULE_LINES} lines (split each by job, with names that say "
+                      f"the job):\n" + "\n".join(long))
+
+
+def test_the_line_limit_names_each_long_module(tmp_path):
+    short, at_limit, long = tmp_path / "short.py", tmp_path / "at_limit.py", tmp_path / "long.py"
+    short.write_text("x = 1\n")
+    at_limit.write_text("x = 1\n" * MAX_MODULE_LINES)
+    long.write_text("x = 1\n" * (MAX_MODULE_LINES + 1))
+    assert _too_long([short, at_limit, long]) == [(long, MAX_MODULE_LINES + 1)]
 
 
 def _git_invocations(path):
