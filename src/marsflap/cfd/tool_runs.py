@@ -39,8 +39,8 @@ def _run_tool(cmd, case_dir, log_name, env, deadline, watch=None, poll=0.5, prog
 
     The tool runs in its own process group (so that a terminal's Ctrl-C does not hit it half-way
     through a write), recorded as ``tool_pid`` in the status file; a signal to the runner is
-    forwarded to that group (:func:`marsflap.cfd.runner.run_case`), and the group is stopped whenever this returns
-    or raises.  ``progress(new_log_text)`` is called as the log grows."""
+    forwarded to that group (:func:`marsflap.cfd.runner.run_case`), and the group is stopped
+    whenever this returns or raises.  ``progress(new_log_text)`` is called as the log grows."""
     log = Path(case_dir) / log_name
     name = Path(cmd[0] if cmd[0] != "mpirun" else cmd[-2]).name    # mpirun ... pimpleFoam -parallel
     if progress is not None:
