@@ -16,11 +16,28 @@ import os
 import re
 import sys
 
-from .cli_arguments import _fraction, _positive, parse_mass, parse_time
+from .cli_arguments import _fraction, _mach, _positive, parse_frequency, parse_length, parse_mass, parse_time
+
+
+def parse_lift_margin(text):
+    """'1.1' -> 1.1 (a number >= 1), 'band' -> 'band' (:func:`marsflap.explore.uncertainty.lift_margin_factor`)."""
+    from .explore.uncertainty import check_lift_margin
+    try:
+        m = check_lift_margin(text)
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(str(err).replace("lift_margin", "lift-margin")) from None
+    return m if isinstance(m, str) else float(m)
+
+
+LIFT_MARGIN_HELP = ("size so that the lift at the surrogate's <CL> is M times the weight (the lift requirement x M, "
+                    "i.e. sized with <CL>/M; M >= 1, default 1), or 'band': M = 1/(1 - e_CL), e_CL the <CL> error "
+                    "(data accuracy and ensemble spread, root-sum-square) of the design sized without margin, so "
+                    "that the vehicle still hovers at the lower end of the <CL> band")
 
 
 def _mission(args):
     from .explore.mission import format_budget, minimise_gross_mass, mission_report, solve_mission
+    from .groups.mission_sizing import InfeasibleMissionError
     from .physics.mass_budget import actuator_class
     from .surrogate.registry import describe
     actuator_class(args.actuator)
@@ -34,14 +51,37 @@ def _mission(args):
     for name in ("specific_power", "torque_density", "efficiency"):
         if getattr(args, name) is not None:
             inputs[name] = getattr(args, name)
+    margin = getattr(args, "lift_margin", 1.0)
+    margin_rec = None
+    if margin != 1.0:
+        margin_rec, inputs["CL_factor"] = _mission_lift_margin(args, dict(inputs), margin)
+    freq = None if args.min_frequency is None and args.max_frequency is None else (args.min_frequency,
+                                                                                   args.max_frequency)
+    try:
+        if args.optimise:
+            res = minimise_gross_mass(args.payload, args.flight_time, actuator=args.actuator, mach_max=args.mach_max,
+                                      max_span=args.max_span, frequency_range=freq, **inputs)
+        else:
+            solve_mission(args.payload, args.flight_time, args.aspect_ratio, args.reduced_frequency,
+                          actuator=args.actuator, mach_max=args.mach_max, **inputs)
+    except InfeasibleMissionError as err:
+        raise InfeasibleMissionError(f"{err}; {_closing_hint(args, inputs)}") from err
     if args.optimise:
-        res = minimise_gross_mass(args.payload, args.flight_time, actuator=args.actuator, **inputs)
         rec = res["report"]
         rec["optimised"] = {"success": res["success"], "iterations": res["iterations"]}
+        for b in res["binding"]:
+            b["flag"] = LIMIT_FLAGS.get((b["name"], b["side"]))
+        # the bands at the optimum (to first order the optimum's own re-optimisation does not move them)
+        at = {k: rec[k] for k in ("mach_max",) if k in rec}
+        prob = solve_mission(args.payload, args.flight_time, rec["aspect_ratio"], rec["reduced_frequency"],
+                             actuator=args.actuator, **inputs, **at)
     else:
         prob = solve_mission(args.payload, args.flight_time, args.aspect_ratio, args.reduced_frequency,
-                             actuator=args.actuator, **inputs)
+                             actuator=args.actuator, mach_max=args.mach_max, **inputs)
         rec = mission_report(prob)
+    from .explore.uncertainty import mission_bands
+    rec.update(mission_bands(prob, rec))
+    rec["lift_margin"] = margin_rec or {"M": 1.0, "CL_factor": 1.0, "given": 1.0}
     rec["actuator"] = args.actuator
     rec["actuator_overrides"] = {n: getattr(args, n) for n in ("specific_power", "torque_density", "efficiency")
                                  if getattr(args, n) is not None}
@@ -50,7 +90,184 @@ def _mission(args):
         print(json.dumps(rec, indent=2))
     else:
         print(format_budget(rec, args.actuator))
+        if args.optimise:
+            print("\n".join(f"{a:<22}{b}" for a, b in _binding_rows(rec["binding"])))
+        print("")
+        print(format_mission_bands(rec))
     return 0
+
+
+#: what moves each lever of :func:`marsflap.explore.mission.closing_values`: lever -> (flag, format of its value)
+CLOSING_FLAGS = {"specific_power": ("--specific-power", lambda v: f"{v:.3g}"),
+                 "torque_density": ("--torque-density", lambda v: f"{v:.3g}"),
+                 "flight_time": ("--flight-time", lambda v: f"{v:.3g}s"),
+                 "payload": ("--payload", lambda v: f"{v * 1e3:.3g}g")}
+
+
+def _closing_hint(args, inputs):
+    """'it closes with --specific-power 274 (or ...)': the value of each flag that would close a refused
+    mission at the --aspect-ratio/--reduced-frequency/--mach-max design, the other inputs as given; or,
+    where --optimise had span or frequency limits and the design closes without them, those flags."""
+    import numpy as np
+    from .explore.mission import closing_values, feasibility_map
+    limits = [f for f, v in (("--max-span", args.max_span), ("--min-frequency", args.min_frequency),
+                             ("--max-frequency", args.max_frequency)) if v is not None]
+    if args.optimise and limits:
+        M, _ = feasibility_map([args.payload], [args.flight_time], args.aspect_ratio, args.reduced_frequency,
+                               eta=args.eta, actuator=args.actuator, mach_max=args.mach_max, **inputs)
+        if np.isfinite(M[0, 0]):
+            return (f"binding: {' and '.join(limits)}: without them the mission closes (at AR {args.aspect_ratio:g}, "
+                    f"k {args.reduced_frequency:g}, M_max {args.mach_max:g}: {M[0, 0] * 1e3:.4g} g); relax "
+                    f"{' or '.join(limits)}")
+    vals = closing_values(args.payload, args.flight_time, args.aspect_ratio, args.reduced_frequency,
+                          eta=args.eta, actuator=args.actuator, mach_max=args.mach_max, **inputs)
+    found = [f"{CLOSING_FLAGS[k][0]} {CLOSING_FLAGS[k][1](v)}" for k, v in vals.items() if v is not None]
+    none = [CLOSING_FLAGS[k][0] for k, v in vals.items() if v is None]
+    where = (f"at AR {args.aspect_ratio:g}, k {args.reduced_frequency:g}, M_max {args.mach_max:g}, the other "
+             "inputs as given")
+    text = (f"the mission closes {where} with any one of: {', '.join(found)}" if found
+            else f"no single one of {', '.join(none)} closes it {where}")
+    if found and none:
+        text += f" ({', '.join(none)} alone cannot)"
+    return text
+
+
+def _mission_lift_margin(args, inputs, margin):
+    """({'M', 'CL_factor', 'given'}, CL_factor) of a mission's --lift-margin: a number, or 'band' from the
+    <CL> error of the mission sized without margin (at --aspect-ratio/--reduced-frequency)."""
+    from .explore.mission import solve_mission
+    from .explore import uncertainty
+    e_cl = None
+    if margin == "band":
+        prob = solve_mission(args.payload, args.flight_time, args.aspect_ratio, args.reduced_frequency,
+                             actuator=args.actuator, **inputs)
+        spread = uncertainty.ensemble_spread(prob)
+        e_cl = uncertainty.coefficient_errors(uncertainty.stated_accuracy(), {"CL": spread["CL"]})["CL"]
+    M, f = uncertainty.lift_margin_factor(margin, e_cl)
+    import numpy as np
+    M, f = float(np.ravel(M)[0]), float(np.ravel(f)[0])
+    return {"M": M, "CL_factor": f, "given": margin}, f
+
+
+#: the mission numbers shown with their bands: report key -> (label, scale to the shown unit, unit)
+MISSION_BAND_ROWS = {"gross_mass_kg": ("gross mass", 1e3, "g"), "battery_kg": ("battery mass", 1e3, "g"),
+                     "actuators_kg": ("actuator mass", 1e3, "g"), "R_m": ("wing span R", 100.0, "cm"),
+                     "f_Hz": ("flapping frequency f", 1.0, "Hz"), "Phi_deg": ("flapping amplitude Phi", 1.0, "deg"),
+                     "Re": ("Reynolds number Re", 1.0, ""), "P_shaft_W": ("shaft power (mean)", 1.0, "W"),
+                     "P_electric_W": ("electrical power", 1.0, "W")}
+
+
+def format_mission_bands(rec):
+    """The mission's numbers with their bands (+-), the lift margin and the sources, as text."""
+    rows = []
+    for key, (label, scale, unit) in MISSION_BAND_ROWS.items():
+        if key in rec and key in rec.get("bands", {}):
+            u = f" {unit}" if unit else ""
+            rows.append((label, f"{rec[key] * scale:.4g}{u}" + band_text(rec["bands"][key], scale, unit)))
+    rows += band_footer(rec)
+    w = max(len(a) for a, _ in rows)
+    return "with bands (+-)\n" + "\n".join(f"{a:<{w}}  {b}" for a, b in rows)
+
+
+def band_text(band, scale=1.0, unit=""):
+    """'  +- 0.96 cm (4.2 %, from <CL>)' for a band of :func:`marsflap.explore.uncertainty.band_record`
+    (``scale`` converts its units to the shown ``unit``)."""
+    if not band["from"]:
+        return "  (exact: no coefficient error moves it)"
+    import numpy as np
+    u = f" {unit}" if unit else ""
+    sig = lambda x: np.format_float_positional(x * scale, precision=2, unique=False, fractional=False,  # noqa: E731
+                                               trim="k").rstrip(".")
+    src = ", ".join(band["from"])
+    if "plus" in band:          # asymmetric band ends (a mission's re-solves)
+        if band["plus"] is None or band["minus"] is None:
+            return f"  band reaches a mission that does not close (from {src})"
+        y = abs(band["high"] - band["plus"]) or 1.0
+        return (f"  +{sig(band['plus'])}/-{sig(band['minus'])}{u} (+{100 * band['plus'] / y:.2g} %/"
+                f"-{100 * band['minus'] / y:.2g} %, from {src})")
+    return f"  +- {sig(band['plus_minus'])}{u} ({100 * band['relative']:.2g} %, from {src})"
+
+
+def band_footer(rec):
+    """Table rows that say how the bands are made, what errors went in and the lift margin used."""
+    from .explore.uncertainty import QUANTITIES, source_text
+    rows = []
+    lm = rec.get("lift_margin")
+    if lm is not None:
+        M = lm["M"] if isinstance(lm, dict) else lm
+        given = lm.get("given") if isinstance(lm, dict) else M
+        text = (f"{M:.4g}: the lift at the surrogate's <CL> is {M:.4g} x the weight (sized with <CL>/{M:.4g})"
+                if M != 1.0 else "1 (lift = weight at the surrogate's <CL>)")
+        if given == "band":
+            text += "; 'band': hovers with <CL> at the lower end of its band"
+        rows.append(("lift margin (--lift-margin)", text))
+    rows.append(("bands (+-)", rec.get("band_method", "")))
+    for q, src in (rec.get("band_errors") or {}).items():
+        rows.append((f"{QUANTITIES[q][1]} error in the bands", source_text(q, src)))
+    return rows
+
+
+#: the flags that move an active limit of ``marsflap optimise`` / ``mission --optimise``: (name, side) -> flags
+LIMIT_FLAGS = {("mach_max", "upper"): "--mach-max", ("mach_max", "lower"): "--max-span or --min-frequency",
+               ("R", "upper"): "--max-span", ("f", "lower"): "--min-frequency", ("f", "upper"): "--max-frequency",
+               ("local_mach_max", "upper"): "--max-local-mach", ("Re", "upper"): "--re-max",
+               ("payload", "lower"): "--payload"}
+
+
+def _binding_rows(binding):
+    """(label, text) rows of the active limits, each naming the flag that moves it."""
+    if not binding:
+        return [("binding constraints", "none (interior optimum)")]
+    rows = []
+    for b in binding:
+        flag = LIMIT_FLAGS.get((b["name"], b["side"]))
+        unit = f" {b['units']}" if b["units"] else ""
+        rows.append(("binding" if not rows else "", f"{b['description']}: {b['name']} = {b['value']:.5g}{unit}"
+                     + (f" (moved by {flag})" if flag else "")))
+    return rows
+
+
+def _optimise(args):
+    from .explore.optimise import build_design_problem, run_design
+    from .surrogate.registry import describe
+    objective = args.objective.replace("-", "_")
+    if objective == "flight_time" and args.payload is None:
+        raise ValueError("--objective flight-time needs --payload (a mass, e.g. 3g)")
+    freq = None if args.min_frequency is None and args.max_frequency is None else (args.min_frequency,
+                                                                                   args.max_frequency)
+    design = build_design_problem(args.mass, objective, payload=args.payload, free_mach=not args.fixed_mach,
+                                  flexible=args.flexible, re_max=args.re_max, mach_max=args.mach_max,
+                                  driver=args.driver, surrogate=args.surrogate, max_local_mach=args.max_local_mach,
+                                  inertia=args.inertia, max_span=args.max_span, frequency_range=freq)
+    res = run_design(design)
+    res["surrogate"] = describe(args.surrogate)
+    res["objective"] = objective
+    res["tip_mach"] = "fixed (the paper's equality)" if args.fixed_mach else f"free, <= {args.mach_max:g}"
+    for b in res["binding"]:
+        b["flag"] = LIMIT_FLAGS.get((b["name"], b["side"]))
+    if args.json:
+        print(json.dumps(res, indent=2, default=float))
+        return 0 if res["success"] else 1
+    rows = [("vehicle mass", f"{res['mass_kg'] * 1e3:.6g} g"),
+            ("objective", "min specific power" if objective == "specific_power"
+             else f"max flight time at payload >= {args.payload * 1e3:.4g} g"),
+            ("optimiser", f"{res['driver']}: {'converged' if res['success'] else 'NOT converged: ' + res['message']} "
+                          f"({res['iterations']} iterations)"),
+            ("tip Mach number M_max", f"{res['mach_max']:.4g} ({res['tip_mach']})"),
+            ("aspect ratio AR", f"{res['aspect_ratio']:.4g}"), ("reduced frequency k", f"{res['reduced_frequency']:.4g}"),
+            ("Reynolds number Re", f"{res['Re']:.5g}"), ("wing span R", f"{res['R_m'] * 100:.4g} cm"),
+            ("flapping frequency f", f"{res['f_Hz']:.4g} Hz"), ("flapping amplitude Phi", f"{res['Phi_deg']:.4g} deg"),
+            ("local Mach number, max over wing and cycle", f"{res['local_mach_max']:.4g}"),
+            ("total power (rigid)", f"{res['P_total_W']:.4g} W"),
+            ("specific power", f"{res['P_specific_W_per_kg']:.4g} W/kg"),
+            (f"flight time (battery fraction {res['battery_fraction']:.3g})", f"{res['flight_time_min']:.4g} min")]
+    if objective == "flight_time":
+        rows.append(("payload", f"{res['payload_kg'] * 1e3:.4g} g"))
+    rows += _binding_rows(res["binding"])
+    rows.append(("<CL> model", res["surrogate"]))
+    width = max(len(r[0]) for r in rows)
+    print("\n".join(f"{label:<{width}}  {value}" for label, value in rows))
+    return 0 if res["success"] else 1
 
 
 #: JSON keys of ``marsflap size --json``: key -> (sizing output, units)
@@ -121,7 +338,8 @@ def _size(args):
                           surrogate=args.surrogate, domain_check=args.domain_check, power=power,
                           battery_fraction=args.battery_fraction, power_surrogate=args.power_surrogate,
                           inertia=args.inertia, local_mach_limit=args.local_mach_limit,
-                          power_model=args.power_model, phase_surrogate=args.phase_surrogate)
+                          power_model=args.power_model, phase_surrogate=args.phase_surrogate,
+                          lift_margin=args.lift_margin, bands=True)
     except om.AnalysisError as err:         # the API's option, as the flag that sets it here
         raise om.AnalysisError(str(err).replace(*DOMAIN_HINT)) from err
     record = {"mass_kg": args.mass, "aspect_ratio": args.aspect_ratio, "reduced_frequency": args.reduced_frequency,
@@ -146,6 +364,7 @@ def _size(args):
     record["out_of_training_domain"] = bool(res["out_of_domain"][0])
     record["newton_iterations"] = int(res["newton_iterations"])
     record["surrogate"] = describe(args.surrogate)
+    _size_bands(record, res, args.lift_margin)
     if power_missing:
         record["power_not_computed"] = power_missing
     elif power and args.power_model == "upper-bound":
@@ -159,6 +378,28 @@ def _size(args):
     return 0
 
 
+def _size_bands(record, res, given_margin):
+    """Add the lift margin and the bands (:mod:`marsflap.explore.uncertainty`) to a ``size`` record:
+    'bands' {JSON key: {low, high, plus_minus, relative, from, contributions, source}}, 'band_errors'
+    (data accuracy and ensemble spread per coefficient), 'band_method', 'lift_margin',
+    'lift_to_weight_at_surrogate_CL' (2<L>/W with the surrogate's <CL>, = the margin)."""
+    from .explore import uncertainty as u
+    sources = res["band_sources"][0]
+    bands = {}
+    names = {name: key for key, (name, _) in SIZE_KEYS.items()}
+    for name, band in res["bands"].items():
+        key = names.get(name, name)
+        if key in record:
+            bands[key] = u.band_record(record[key], band, sources)
+    bands["CL"] = u.coefficient_band(record["CL"], sources["CL"])
+    record["bands"] = {k: bands[k] for k in sorted(bands, key=lambda k: list(record).index(k))}
+    record["band_errors"] = sources
+    record["band_method"] = u.METHOD
+    M = float(res["lift_margin"][0])
+    record["lift_margin"] = {"M": M, "CL_factor": float(res["CL_factor"][0]), "given": given_margin}
+    record["lift_to_weight_at_surrogate_CL"] = record["lift_to_weight"] / float(res["CL_factor"][0])
+
+
 def format_table(record):
     """A readable two-column table of a ``size`` record."""
     rows = [("vehicle mass", f"{record['mass_kg'] * 1e3:.6g} g"),
@@ -166,16 +407,19 @@ def format_table(record):
             ("reduced frequency k (input)", f"{record['reduced_frequency']:g}"),
             ("reduced frequency pi f c/U_ref (actual)", f"{record['k_actual']:.4g}"),
             ("atmosphere", record["atmosphere"]),
-            ("Reynolds number Re", f"{record['Re']:.5g}"),
-            ("mean lift coefficient <CL>", f"{record['CL']:.4f} +- {record['CL_std']:.1e}"),
-            ("wing span R", f"{record['R_m'] * 100:.4g} cm"),
-            ("mean chord c", f"{record['c_m'] * 100:.4g} cm"),
-            ("wing area S (one wing)", f"{record['S_m2'] * 1e4:.4g} cm^2"),
-            ("flapping frequency f", f"{record['f_Hz']:.4g} Hz"),
-            ("flapping amplitude Phi", f"{record['Phi_deg']:.4g} deg"),
+            ("Reynolds number Re", f"{record['Re']:.5g}" + _band(record, "Re")),
+            ("mean lift coefficient <CL>", f"{record['CL']:.4f}" + _band(record, "CL")),
+            ("<CL> ensemble spread (network disagreement)", f"{record['CL_std']:.1e}"),
+            ("wing span R", f"{record['R_m'] * 100:.4g} cm" + _band(record, "R_m", 100, "cm")),
+            ("mean chord c", f"{record['c_m'] * 100:.4g} cm" + _band(record, "c_m", 100, "cm")),
+            ("wing area S (one wing)", f"{record['S_m2'] * 1e4:.4g} cm^2" + _band(record, "S_m2", 1e4, "cm^2")),
+            ("flapping frequency f", f"{record['f_Hz']:.4g} Hz" + _band(record, "f_Hz", 1, "Hz")),
+            ("flapping amplitude Phi", f"{record['Phi_deg']:.4g} deg" + _band(record, "Phi_deg", 1, "deg")),
             ("reference speed U_ref", f"{record['U_ref_m_s']:.4g} m/s"),
             ("tip speed U_tip", f"{record['U_tip_m_s']:.4g} m/s"),
             ("lift / weight", f"{record['lift_to_weight']:.6f}"),
+            *([("lift / weight at the surrogate's <CL>", f"{record['lift_to_weight_at_surrogate_CL']:.6f}")]
+              if record.get("lift_margin", {}).get("M", 1.0) != 1.0 else []),
             ("Newton iterations", f"{record['newton_iterations']}")]
     extra = {"P_inertial_W": ("inertial power (rigid)", "W"), "P_aero_W": ("aerodynamic power", "W"),
              "P_total_W": ("total power (rigid)", "W"), "P_specific_W_per_kg": ("specific power", "W/kg"),
@@ -185,7 +429,7 @@ def format_table(record):
         if key in record:
             if key == "flight_time_min" and "battery_fraction" in record:
                 label = f"{label} (battery fraction {record['battery_fraction']:g})"
-            rows.append((label, f"{record[key]:.4g} {unit}"))
+            rows.append((label, f"{record[key]:.4g} {unit}" + _band(record, key, 1, unit)))
     if record.get("power_not_computed"):
         rows.append(("power and flight time", "not computed: " + record["power_not_computed"]))
     if "local_mach_max" in record:
@@ -197,7 +441,7 @@ def format_table(record):
             rows.append(("power model", "eq. 16-18 per axis (phase-resolved moments: "
                                         f"{record['phase_surrogate']})"))
             rows.append(("total power, four positive parts summed (upper bound)",
-                         f"{record['P_total_upper_bound_W']:.4g} W"))
+                         f"{record['P_total_upper_bound_W']:.4g} W" + _band(record, "P_total_upper_bound_W", 1, "W")))
         elif "power_model" in record:
             rows.append(("power model", "upper bound: the four positive parts summed"))
     if record.get("local_mach_exceeded"):
@@ -205,11 +449,19 @@ def format_table(record):
                                 f"{record['local_mach_limit']:g} (--local-mach-limit): compressibility"))
     if record.get("out_of_training_domain"):
         rows.append(("WARNING", "outside the surrogate's training domain (extrapolated)"))
+    if "bands" in record:
+        rows += band_footer(record)
     rows.append(("<CL> model", record["surrogate"]))
     if "power_surrogate" in record:
         rows.append(("C_P model", record["power_surrogate"]))
     width = max(len(r[0]) for r in rows)
     return "\n".join(f"{label:<{width}}  {value}" for label, value in rows)
+
+
+def _band(record, key, scale=1.0, unit=""):
+    """The band text of ``record['bands'][key]`` (:func:`band_text`), '' where the record has none."""
+    band = (record.get("bands") or {}).get(key)
+    return band_text(band, scale, unit) if band else ""
 
 
 def _train(args):
@@ -315,6 +567,7 @@ def build_parser():
     size.add_argument("--local-mach-limit", type=float, default=0.3,
                       help="flag designs whose cycle-maximum Mach number over the wing exceeds this "
                            "(default 0.3, the incompressibility bound)")
+    size.add_argument("--lift-margin", type=parse_lift_margin, default=1.0, metavar="M|band", help=LIFT_MARGIN_HELP)
     size.add_argument("--json", action="store_true", help="print one JSON object")
     size.set_defaults(func=_size)
 
@@ -333,6 +586,36 @@ def build_parser():
     dataset.add_argument("--out", required=True)
     dataset.add_argument("--levels", type=int, default=5, help="grid levels per input (default 5: 125 cases)")
     dataset.set_defaults(func=_dataset)
+
+    opt = sub.add_parser("optimise", help="choose AR, k and the tip Mach number of a vehicle of given mass: "
+                         "min specific power or max flight time at a payload (SLSQP on analytic totals)")
+    opt.add_argument("--mass", type=parse_mass, default=0.01, help="vehicle mass, e.g. 10g or 0.5kg (default 10g)")
+    opt.add_argument("--objective", choices=["specific-power", "flight-time"], default="specific-power",
+                     help="minimise the specific power <P>/m (eq. 19, default) or maximise the flight time "
+                          "(eq. 21) with at least --payload")
+    opt.add_argument("--payload", type=parse_mass, default=None, help="required payload for flight-time, e.g. 3g")
+    opt.add_argument("--mach-max", type=_mach("mach-max"), default=0.1,
+                     help="tip Mach limit (eq. 8; default 0.1, the paper's): the upper bound of the free tip Mach "
+                          "number, or its value with --fixed-mach")
+    opt.add_argument("--fixed-mach", action="store_true",
+                     help="hold the tip Mach number at --mach-max (the paper's equality) instead of choosing it")
+    opt.add_argument("--max-span", type=parse_length, default=None,
+                     help="packaging limit on the wing span R (one wing, root to tip), e.g. 30cm (default none)")
+    opt.add_argument("--min-frequency", type=parse_frequency, default=None,
+                     help="lowest allowed flapping frequency, e.g. 5Hz (default none)")
+    opt.add_argument("--max-frequency", type=parse_frequency, default=None,
+                     help="highest allowed flapping frequency, e.g. 100Hz (default none)")
+    opt.add_argument("--max-local-mach", type=_mach("max-local-mach"), default=None,
+                     help="limit on the cycle-maximum Mach number over the wing, flap and pitch (default none)")
+    opt.add_argument("--re-max", type=_positive("re-max"), default=1e4,
+                     help="upper limit of Re (default 10000, the insect regime; the training domain also bounds it)")
+    opt.add_argument("--flexible", action="store_true", help="use the idealised flexible-wing power")
+    opt.add_argument("--inertia", default="paper", choices=["paper", "rigid-body"], help="inertial power model")
+    opt.add_argument("--driver", default="SLSQP", choices=["SLSQP", "IPOPT"],
+                     help="ScipyOptimizeDriver SLSQP (default) or IPOPT through casadi")
+    opt.add_argument("--surrogate", default="default", help="surrogate model (as for size)")
+    opt.add_argument("--json", action="store_true", help="print one JSON object (with the binding constraints)")
+    opt.set_defaults(func=_optimise)
 
     mission = sub.add_parser("mission", help="size the lightest vehicle for a payload and a flight time "
                              "(mass budget closed by a Newton loop around the hover sizing)")
@@ -361,6 +644,16 @@ def build_parser():
     mission.add_argument("--optimise", action="store_true",
                          help="minimise the gross mass over AR in [2, 6] and k in [0.2, 0.6] (SLSQP from "
                               "the lightest point of a 3 x 3 grid; --aspect-ratio/--reduced-frequency ignored)")
+    mission.add_argument("--lift-margin", type=parse_lift_margin, default=1.0, metavar="M|band",
+                         help=LIFT_MARGIN_HELP)
+    mission.add_argument("--mach-max", type=_mach("mach-max"), default=0.1,
+                         help="tip Mach number (eq. 8; default 0.1, the paper's)")
+    mission.add_argument("--max-span", type=parse_length, default=None,
+                         help="with --optimise: packaging limit on the wing span R (one wing), e.g. 30cm")
+    mission.add_argument("--min-frequency", type=parse_frequency, default=None,
+                         help="with --optimise: lowest allowed flapping frequency, e.g. 5Hz")
+    mission.add_argument("--max-frequency", type=parse_frequency, default=None,
+                         help="with --optimise: highest allowed flapping frequency, e.g. 100Hz")
     mission.add_argument("--json", action="store_true", help="print one JSON object")
     mission.set_defaults(func=_mission)
 

@@ -1,5 +1,6 @@
 """The values the ``marsflap`` command line accepts (:mod:`marsflap.cli`): a quantity as a number with
-its unit (a mass, a flight time; a unit is required), a fraction in [0, 1] and a positive number,
+its unit (a mass, a flight time, a length, a frequency; a unit is required), a Mach number in (0, 1),
+a fraction in [0, 1] and a positive number,
 each refused with an error that names the option, the value and what is allowed."""
 
 import argparse
@@ -44,6 +45,34 @@ _TIME_UNITS = {"s": 1.0, "min": 60.0, "h": 3600.0}
 def parse_time(text):
     """'30min', '90 s', '1.5h' -> s (a unit is required)."""
     return _parse_quantity(text, "flight time", _TIME_UNITS, ("s", "min"))
+
+
+_LENGTH_UNITS = {"mm": 1e-3, "cm": 1e-2, "m": 1.0}
+
+
+def parse_length(text):
+    """'30cm', '0.3 m', '250mm' -> m (a unit is required)."""
+    return _parse_quantity(text, "length", _LENGTH_UNITS, ("cm", "m"))
+
+
+_FREQUENCY_UNITS = {"hz": 1.0, "khz": 1e3}
+
+
+def parse_frequency(text):
+    """'5Hz', '0.05 kHz' -> Hz (a unit is required)."""
+    return _parse_quantity(text, "frequency", _FREQUENCY_UNITS, ("Hz", "kHz"))
+
+
+def _mach(name):
+    def parse(text):
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} {text!r} is not a number") from None
+        if not 0.0 < v < 1.0:
+            raise argparse.ArgumentTypeError(f"{name} = {text} is outside the allowed range (0, 1)")
+        return v
+    return parse
 
 
 def _fraction(name):
