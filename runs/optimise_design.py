@@ -29,9 +29,9 @@ os.environ.setdefault("OPENMDAO_REPORTS", "0")
 import numpy as np  # noqa: E402
 
 from marsflap.cli_arguments import parse_mass  # noqa: E402
-from marsflap.explore.optimise import (MACH_LIMIT_DEFAULT, MACH_MIN_DEFAULT, RE_MAX_DEFAULT,  # noqa: E402
-                                       brute_force, build_design_problem,
-                                       compare_with_grid, finite_difference_check, non_dominated,
+from marsflap.explore.design_limits import MACH_LIMIT_DEFAULT, MACH_MIN_DEFAULT, RE_MAX_DEFAULT  # noqa: E402
+from marsflap.explore.grid_check import brute_force, compare_with_grid  # noqa: E402
+from marsflap.explore.optimise import (build_design_problem, finite_difference_check, non_dominated,  # noqa: E402
                                        pareto_front, run_design)
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # runs/_common.py: run-script tooling
 from _common import machine_info, output_dir, write_csv, write_json  # noqa: E402

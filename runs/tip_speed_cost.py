@@ -4,7 +4,7 @@ problem with the tip Mach number free in [0.02, 0.1] under a stated span limit (
 
 Both are :func:`marsflap.explore.optimise.build_design_problem` (SLSQP on analytic totals, AR and k in
 the training domain, Re <= 10 000, Phi <= 90 deg), the free one checked against
-:func:`~marsflap.explore.optimise.brute_force` (an AR x k grid with the lowest feasible tip Mach number
+:func:`~marsflap.explore.grid_check.brute_force` (an AR x k grid with the lowest feasible tip Mach number
 at each point).  The span limit is stated per mass as a multiple of the span of the paper's design
 (``--span-factor``, default 2: the wing may be twice as long as the M = 0.1 design's).  Flight times
 at a battery fraction of 0.5 (eq. 21, S_b = 500 kJ/kg).
@@ -24,8 +24,9 @@ os.environ.setdefault("OPENMDAO_REPORTS", "0")
 import numpy as np  # noqa: E402
 
 from marsflap.cli import parse_mass  # noqa: E402
-from marsflap.explore.optimise import (MACH_LIMIT_DEFAULT, MACH_MIN_DEFAULT, brute_force,  # noqa: E402
-                                       build_design_problem, compare_with_grid, format_binding, run_design)
+from marsflap.explore.design_limits import MACH_LIMIT_DEFAULT, MACH_MIN_DEFAULT, format_binding  # noqa: E402
+from marsflap.explore.grid_check import brute_force, compare_with_grid  # noqa: E402
+from marsflap.explore.optimise import build_design_problem, run_design  # noqa: E402
 from marsflap.surrogate.registry import describe  # noqa: E402
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # runs/_common.py: run-script tooling
 from _common import write_csv, write_json  # noqa: E402

@@ -6,8 +6,8 @@ import openmdao.api as om
 import pytest
 
 from marsflap.explore.ipopt_driver import CasadiIpoptDriver
-from marsflap.explore.optimise import (brute_force, build_design_problem, compare_with_grid,
-                                       finite_difference_check, non_dominated, run_design)
+from marsflap.explore.grid_check import brute_force, compare_with_grid
+from marsflap.explore.optimise import build_design_problem, finite_difference_check, non_dominated, run_design
 
 
 def test_ipopt_driver_constrained_paraboloid():
@@ -98,7 +98,7 @@ def test_pareto_front_free_mach_restarts_from_bounds():
     assert front[1]["flight_time_min"] < front[0]["flight_time_min"]
     # same vehicle power along the front: AR, k, M_max do not depend on the payload
     assert abs(front[1]["aspect_ratio"] - front[0]["aspect_ratio"]) < 1e-3
-    from marsflap.explore.optimise import MACH_MIN_DEFAULT
+    from marsflap.explore.design_limits import MACH_MIN_DEFAULT
     assert front[1]["mach_max"] == pytest.approx(MACH_MIN_DEFAULT, abs=1e-9)   # the free M_max's lower bound
 
 

@@ -1,4 +1,4 @@
-"""The local-Mach constraint of the design optimisation (explore/optimise.py, runs/optimise_design.py)."""
+"""The local-Mach constraint of the design optimisation (explore/optimise.py, explore/grid_check.py, runs/optimise_design.py)."""
 
 import json
 
@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 from script_loader import load_script
 
-from marsflap.explore.optimise import brute_force, build_design_problem, run_design
+from marsflap.explore.grid_check import brute_force
+from marsflap.explore.optimise import build_design_problem, run_design
 
 
 def test_local_mach_constraint_is_registered_and_respected():

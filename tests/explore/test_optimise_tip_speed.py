@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 from openmdao.utils.assert_utils import assert_check_totals
 
-from marsflap.explore.optimise import (MACH_MIN_DEFAULT, brute_force, build_design_problem, compare_with_grid,
-                                       lowest_feasible_mach, run_design)
+from marsflap.explore.design_limits import MACH_MIN_DEFAULT
+from marsflap.explore.grid_check import brute_force, compare_with_grid, lowest_feasible_mach
+from marsflap.explore.optimise import build_design_problem, run_design
 
 MASS = 0.01
 
@@ -99,7 +100,7 @@ def test_closing_values_close_the_refused_mission():
 # ---- the 1-D search around the fixed-M mission optimisation (mission --optimise's tip speed) ----------
 def _search(f, start="upper", **kw):
     import math
-    from marsflap.explore.optimise import bounded_scalar_search
+    from marsflap.explore.scalar_search import bounded_scalar_search
     lo, hi = math.log(0.02), math.log(0.1)
     u, v, info = bounded_scalar_search(f, lo, hi, hi if start == "upper" else start, **kw)
     return math.exp(u), v, info
@@ -126,6 +127,6 @@ def test_scalar_search_stops_on_the_bound_it_is_pushed_against():
 
 
 def test_scalar_search_rejects_a_start_outside_its_bounds():
-    from marsflap.explore.optimise import bounded_scalar_search
+    from marsflap.explore.scalar_search import bounded_scalar_search
     with pytest.raises(ValueError, match="start in"):
         bounded_scalar_search(lambda u: u, 0.0, 1.0, 2.0)

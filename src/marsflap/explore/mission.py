@@ -126,7 +126,7 @@ def minimise_gross_mass(payload, flight_time, eta=_D["eta"], actuator=_D["actuat
 
     ``free_mach``: the tip Mach number is a design variable in (MACH_MIN_DEFAULT, ``mach_max``), the
     user's limit as its upper bound; else it is ``mach_max`` (the paper's equality).  Constraints
-    (:func:`marsflap.explore.optimise.design_constraints`): Re in the training domain, Phi <= 90 deg,
+    (:func:`marsflap.explore.design_limits.design_constraints`): Re in the training domain, Phi <= 90 deg,
     and where given the span R <= ``max_span`` (m), f within ``frequency_range`` (Hz), local Mach
     number <= ``max_local_mach``.
 
@@ -134,8 +134,8 @@ def minimise_gross_mass(payload, flight_time, eta=_D["eta"], actuator=_D["actuat
     free; :func:`gross_mass_grid`) that meets the span and frequency limits, which also raises
     InfeasibleMissionError (the message of the grid's centre) when no grid point closes.
     Returns a dict (aspect_ratio, reduced_frequency, mach_max, gross_mass_kg, success, iterations,
-    binding (the active limits, :func:`marsflap.explore.optimise.active_limits`), report)."""
-    from .optimise import MACH_MIN_DEFAULT
+    binding (the active limits, :func:`marsflap.explore.design_limits.active_limits`), report)."""
+    from .design_limits import MACH_MIN_DEFAULT
     if free_mach and not MACH_MIN_DEFAULT < mach_max < 1.0:
         raise ValueError(f"mach_max = {mach_max!r} (the tip Mach limit) must lie in ({MACH_MIN_DEFAULT:g}, 1)")
     cons = _mission_constraints(options, max_span, frequency_range, max_local_mach)
@@ -148,9 +148,9 @@ def minimise_gross_mass(payload, flight_time, eta=_D["eta"], actuator=_D["actuat
 
 
 def _mission_constraints(options, max_span, frequency_range, max_local_mach):
-    """The design constraints of a mission optimisation (:func:`marsflap.explore.optimise.design_constraints`
+    """The design constraints of a mission optimisation (:func:`marsflap.explore.design_limits.design_constraints`
     in the training domain of the mission's surrogate and k convention)."""
-    from .optimise import design_constraints, training_domain
+    from .design_limits import design_constraints, training_domain
     opts = dict(options or {})
     dom = training_domain(opts.get("surrogate", "default"), opts.get("k_convention", "paper"))
     return design_constraints(dom, re_max=dom["Re"][1], max_local_mach=max_local_mach, max_span=max_span,
@@ -190,7 +190,7 @@ def _minimise_at(payload, flight_time, start, cons, eta, actuator, options, tol=
     """One optimisation of the gross mass from ``start`` (AR, k, M); the tip Mach number held at
     start[2] unless ``free_mach``.  Returns (result dict of :func:`minimise_gross_mass`, the run Problem,
     the design-variable bounds)."""
-    from .optimise import MACH_MIN_DEFAULT, active_limits, add_constraints
+    from .design_limits import MACH_MIN_DEFAULT, active_limits, add_constraints
     prob = mission_problem(1, actuator=actuator, **dict(options or {}))
     bounds = {"aspect_ratio": AR_BOUNDS, "reduced_frequency": K_BOUNDS}
     prob.model.add_design_var("aspect_ratio", lower=AR_BOUNDS[0], upper=AR_BOUNDS[1])
@@ -228,9 +228,9 @@ def minimise_gross_mass_tip_speed(payload, flight_time, eta=_D["eta"], actuator=
                                   max_local_mach=None, start=None, tol=1e-8, maxiter=50, xtol=0.04,
                                   max_solves=10, **inputs):
     """Minimum gross mass of a mission with the tip Mach number chosen in [``mach_min``, ``mach_max``]
-    (default lower end :data:`marsflap.explore.optimise.MACH_MIN_DEFAULT`; ``mach_max`` the user's limit,
+    (default lower end :data:`marsflap.explore.design_limits.MACH_MIN_DEFAULT`; ``mach_max`` the user's limit,
     eq. 8 as an upper bound): a bounded 1-D search over ln M
-    (:func:`marsflap.explore.optimise.bounded_scalar_search`) around the fixed-M optimisation over AR
+    (:func:`marsflap.explore.scalar_search.bounded_scalar_search`) around the fixed-M optimisation over AR
     and k (:func:`minimise_gross_mass`, SLSQP on analytic totals).
 
     Why not one optimisation over (AR, k, M): a slower tip needs more torque (about P/f ~ 1/M), so the
@@ -258,7 +258,8 @@ def minimise_gross_mass_tip_speed(payload, flight_time, eta=_D["eta"], actuator=
     import math
     import time
     from ..groups.mission_sizing import InfeasibleMissionError
-    from .optimise import LIMIT_LABELS, MACH_MIN_DEFAULT, bounded_scalar_search
+    from .design_limits import LIMIT_LABELS, MACH_MIN_DEFAULT
+    from .scalar_search import bounded_scalar_search
     lo_M = MACH_MIN_DEFAULT if mach_min is None else float(mach_min)
     if not (np.isfinite(mach_max) and 0.0 < lo_M < mach_max < 1.0):
         raise ValueError(f"mach_max = {mach_max!r} (the tip Mach limit) must lie in ({lo_M:g}, 1) for a chosen "
