@@ -35,6 +35,7 @@ from matplotlib.colors import LogNorm  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 
 from marsflap.explore import mission as ms  # noqa: E402
+from marsflap.explore import mission_optimise as mo  # noqa: E402
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # runs/_common.py: run-script tooling
 from _common import write_csv, write_json  # noqa: E402
 from marsflap.physics import mass_budget as mb  # noqa: E402
@@ -249,16 +250,16 @@ def main(argv=None):
     # minimum gross mass of one mission over AR x k, checked against a grid
     p, t, eta = MISSION
     ng = 3 if args.quick else 5
-    ARs, ks = np.linspace(*ms.AR_BOUNDS, ng), np.linspace(*ms.K_BOUNDS, ng)
+    ARs, ks = np.linspace(*mo.AR_BOUNDS, ng), np.linspace(*mo.K_BOUNDS, ng)
     grid, msgs = ms.gross_mass_grid(p, t, ARs, ks, eta=eta, **WHAT_IF)
     write_csv(out / "optimum_grid.csv", {"aspect_ratio": np.repeat(ARs, ng), "reduced_frequency": np.tile(ks, ng),
                                          "gross_mass_g": grid.ravel() * 1e3})
-    opt = ms.minimise_gross_mass(p, t, eta=eta, **WHAT_IF)
+    opt = mo.minimise_gross_mass(p, t, eta=eta, **WHAT_IF)
     write_csv(out / "optimum.csv", {"payload_g": [p * 1e3], "flight_time_min": [t / 60], "eta": [eta],
                                     "aspect_ratio": [opt["aspect_ratio"]], "reduced_frequency": [opt["reduced_frequency"]],
                                     "gross_mass_g": [opt["gross_mass_kg"] * 1e3], "grid_min_g": [np.nanmin(grid) * 1e3],
                                     "slsqp_iterations": [opt["iterations"]], "success": [int(opt["success"])]})
-    doe = ms.actuator_doe(p, t, eta=eta)          # every class with its own (sourced) values
+    doe = mo.actuator_doe(p, t, eta=eta)          # every class with its own (sourced) values
     write_csv(out / "actuator_doe.csv", {"actuator": [r["actuator"] for r in doe],
                                          "gross_mass_g": [r["gross_mass_kg"] * 1e3 for r in doe],
                                          "aspect_ratio": [r["aspect_ratio"] for r in doe],

@@ -30,6 +30,7 @@ from matplotlib.colors import LogNorm  # noqa: E402
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # runs/_common.py: run-script tooling
 from _common import run_context, write_csv, write_json  # noqa: E402
 from marsflap.explore import mission as ms  # noqa: E402
+from marsflap.explore import mission_optimise as mo  # noqa: E402
 from marsflap.explore import mission_technology as mt  # noqa: E402
 from marsflap.physics import mass_budget as mb  # noqa: E402
 from marsflap.surrogate.registry import model_label  # noqa: E402
@@ -178,7 +179,7 @@ def main(argv=None):
     write_csv(out / "map_checks.csv", checks)
 
     # tornado: what-if baseline at its minimum-mass design, closed-loop re-solves at each range end
-    opt = ms.minimise_gross_mass(payload, flight_time, eta=eta, **WHAT_IF)
+    opt = mo.minimise_gross_mass(payload, flight_time, eta=eta, **WHAT_IF)
     ranges = ({k: mt.UNSOURCED_RANGES[k] for k in ("structure_fraction", "torque_density")} if args.quick
               else mt.UNSOURCED_RANGES)
     base, bars = mt.tornado(payload, flight_time, WHAT_IF, ranges, aspect_ratio=opt["aspect_ratio"],

@@ -97,7 +97,8 @@ def test_mission_defaults_of_the_api_and_the_cli_agree():
     import inspect
 
     from marsflap.cli import build_parser
-    from marsflap.explore.mission import minimise_gross_mass, solve_mission
+    from marsflap.explore.mission import solve_mission
+    from marsflap.explore.mission_optimise import minimise_gross_mass
     from marsflap.physics.mass_budget import MISSION_DEFAULTS
 
     args = build_parser().parse_args(["mission", "--payload", "5g", "--flight-time", "10min"])

@@ -36,8 +36,8 @@ LIFT_MARGIN_HELP = ("size so that the lift at the surrogate's <CL> is M times th
 
 
 def _mission(args):
-    from .explore.mission import (format_budget, minimise_gross_mass, minimise_gross_mass_tip_speed, mission_report,
-                                  solve_mission)
+    from .explore.mission import format_budget, mission_report, solve_mission
+    from .explore.mission_optimise import minimise_gross_mass, minimise_gross_mass_tip_speed
     from .groups.mission_sizing import InfeasibleMissionError
     from .physics.mass_budget import actuator_class
     from .surrogate.registry import describe

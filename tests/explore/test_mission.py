@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from marsflap.explore.mission import (actuator_doe, feasibility_map, find_fixed_point, gross_mass_grid,
-                                      minimise_gross_mass, minimise_gross_mass_tip_speed, solve_mission)
+from marsflap.explore.mission import feasibility_map, find_fixed_point, gross_mass_grid, solve_mission
+from marsflap.explore.mission_optimise import actuator_doe, minimise_gross_mass, minimise_gross_mass_tip_speed
 
 PAYLOAD, TIME, ETA = 0.005, 300.0, 0.95
 #: a what-if actuator that closes the missions here (1000 W/kg, efficiency 0.63, 2 g avionics: the former

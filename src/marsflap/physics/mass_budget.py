@@ -55,9 +55,9 @@ from . import inertial_power as ip
 from . import waveforms
 from .power import BATTERY_SPECIFIC_ENERGY_DEFAULT, N_WINGS, wing_mass_partials
 
-#: the mission design defaults, shared by ``explore.mission`` (solve_mission, minimise_gross_mass) and
-#: ``marsflap mission`` (one table, so the two cannot disagree): the paper's showcase wing (AR 4, k 0.2,
-#: section 3) and full elastic recovery of the negative inertial power (eta = 1, eq. 18)
+#: the mission design defaults, shared by ``explore.mission`` (solve_mission), ``explore.mission_optimise``
+#: (minimise_gross_mass) and ``marsflap mission`` (one table, so they cannot disagree): the paper's showcase
+#: wing (AR 4, k 0.2, section 3) and full elastic recovery of the negative inertial power (eta = 1, eq. 18)
 MISSION_DEFAULTS = {"aspect_ratio": 4.0, "reduced_frequency": 0.2, "eta": 1.0, "actuator": "bldc-gearbox"}
 
 #: axes with an actuator per wing
