@@ -25,7 +25,8 @@ LAYERS = {
     "components": 3,
     "groups": 4,
     "campaign": 5, "explore": 5,
-    "api": 6, "cli": 6, "cli_arguments": 6, "n2": 6, "__main__": 6,
+    "api": 6, "cli": 6, "cli_arguments": 6, "cli_bands": 6, "cli_mission": 6, "cli_optimise": 6, "cli_size": 6,
+    "n2": 6, "__main__": 6,
 }
 
 #: (importing module, imported module): why it is allowed for now.  Each entry must still occur (a

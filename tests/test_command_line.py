@@ -77,7 +77,7 @@ def test_size_json_keys_are_in_the_units_they_name():
     size_design value converted, a unit mismatch in kind is an error."""
     import numpy as np
 
-    from marsflap.cli import SIZE_KEYS, size_key_value
+    from marsflap.cli_size import SIZE_KEYS, size_key_value
     from marsflap.explore.sizing import SIZING_OUTPUTS
     res = {"R": np.array([0.23]), "Re": np.array([850.0])}
     assert size_key_value(res, "R", "cm") == pytest.approx(23.0)

@@ -98,7 +98,8 @@ def test_mission_optimise_chooses_the_tip_speed_table_and_json(capsys):
     assert upper and upper[0]["flag"] == "--mach-max"
     assert rec["bands"]["gross_mass_kg"]["from"]                       # the bands re-solve at the chosen M
     # the table's rows of the same record (the CLI prints them after the budget)
-    from marsflap.cli import _binding_rows, _tip_mach_rows
+    from marsflap.cli_mission import _tip_mach_rows
+    from marsflap.cli_optimise import _binding_rows
     out = "\n".join(f"{a:<22}{b}" for a, b in _tip_mach_rows(tip) + _binding_rows(rec["binding"]))
     assert "tip Mach M_tip        0.06 (chosen in [0.02, 0.06]" in out
     assert "tip Mach number at its limit (eq. 8): mach_max = 0.06 (moved by --mach-max)" in out

@@ -1,6 +1,6 @@
 """The values the ``marsflap`` command line accepts (:mod:`marsflap.cli`): a quantity as a number with
 its unit (a mass, a flight time, a length, a frequency; a unit is required), a Mach number in (0, 1),
-a fraction in [0, 1] and a positive number,
+a fraction in [0, 1], a positive number and a lift margin (a number >= 1 or 'band'),
 each refused with an error that names the option, the value and what is allowed."""
 
 import argparse
@@ -97,3 +97,19 @@ def _positive(name):
             raise argparse.ArgumentTypeError(f"{name} = {text} is outside the allowed range (0, inf)")
         return v
     return parse
+
+
+def parse_lift_margin(text):
+    """'1.1' -> 1.1 (a number >= 1), 'band' -> 'band' (:func:`marsflap.explore.uncertainty.lift_margin_factor`)."""
+    from .explore.uncertainty import check_lift_margin
+    try:
+        m = check_lift_margin(text)
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(str(err).replace("lift_margin", "lift-margin")) from None
+    return m if isinstance(m, str) else float(m)
+
+
+LIFT_MARGIN_HELP = ("size so that the lift at the surrogate's <CL> is M times the weight (the lift requirement x M, "
+                    "i.e. sized with <CL>/M; M >= 1, default 1), or 'band': M = 1/(1 - e_CL), e_CL the <CL> error "
+                    "(data accuracy and ensemble spread, root-sum-square) of the design sized without margin, so "
+                    "that the vehicle still hovers at the lower end of the <CL> band")
