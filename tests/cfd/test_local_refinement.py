@@ -13,8 +13,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from marsflap.cfd.case import (EDGE_HALF_WIDTH, LEVELS, N_REFINE, RunSettings, cell_count,
-                                  mesh_layout, write_case)
+from marsflap.cfd.case import write_case
+from marsflap.cfd.mesh_layout import EDGE_HALF_WIDTH, N_REFINE, cell_count, mesh_layout
+from marsflap.cfd.settings import LEVELS, RunSettings
 from marsflap.cfd.testing import require_openfoam
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -114,7 +115,8 @@ def _field(path):
 @pytest.fixture(scope="module")
 def tiny_edges_mesh(tmp_path_factory):
     require_openfoam()
-    from marsflap.cfd.runner import foam_environment, mesh_case
+    from marsflap.cfd.openfoam_env import foam_environment
+    from marsflap.cfd.runner import mesh_case
     case = tmp_path_factory.mktemp("edges") / "tiny_edges2"
     meta = write_case(paper_like(), case, RunSettings(level="tiny", n_periods=2,
                                                       refinement="edges2"))

@@ -17,13 +17,17 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from marsflap.cfd.case import (CASE_FILE, LOCK_FILE, CaseBusyError, RunSettings, case_lock,
-                                  read_case_meta, write_case, write_json_atomic)
+from marsflap.cfd.case import CASE_FILE, read_case_meta, write_case
+from marsflap.cfd.json_files import write_json_atomic
+from marsflap.cfd.locks import LOCK_FILE, CaseBusyError, case_lock
+from marsflap.cfd.settings import RunSettings
 from marsflap.cfd.cli import main as ns_main
 from marsflap.cfd.reader import summarise
-from marsflap.cfd.runner import (RESULTS_FILE, STATUS_FILE, Progress, case_state,
-                                    check_results, finished_results, process_group_members,
-                                    read_status, run_case, write_results)
+from marsflap.cfd.integrity import RESULTS_FILE, check_results, finished_results, write_results
+from marsflap.cfd.processes import process_group_members
+from marsflap.cfd.progress import Progress
+from marsflap.cfd.runner import case_state, run_case
+from marsflap.cfd.status import STATUS_FILE, read_status
 from marsflap.cfd.testing import require_openfoam
 
 from test_case_writer import paper_like
@@ -167,7 +171,7 @@ def test_refusal_names_a_holder_that_has_not_yet_written_its_pid(tmp_path, monke
         gone.wait()
         stale = f"{gone.pid}\n"
     # a generous bound, so that the test checks the wait and not the machine's load
-    monkeypatch.setattr("marsflap.cfd.case.HOLDER_PID_WAIT", 10.0, raising=False)
+    monkeypatch.setattr("marsflap.cfd.locks.HOLDER_PID_WAIT", 10.0, raising=False)
     holder = subprocess.Popen([sys.executable, "-c", _SLOW_HOLDER, str(case / LOCK_FILE), stale],
                               stdout=subprocess.PIPE, text=True, env=_env())
     try:
@@ -202,7 +206,7 @@ def test_a_holder_that_is_letting_go_hands_over_the_lock(tmp_path, monkeypatch):
     """Between emptying the file and unlocking, the holder is not reported: the lock is taken."""
     case = tmp_path / "case"
     case.mkdir()
-    monkeypatch.setattr("marsflap.cfd.case.HOLDER_PID_WAIT", 10.0, raising=False)
+    monkeypatch.setattr("marsflap.cfd.locks.HOLDER_PID_WAIT", 10.0, raising=False)
     holder = subprocess.Popen([sys.executable, "-c", _LEAVING_HOLDER, str(case / LOCK_FILE)],
                               stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=_env())
     try:
@@ -218,7 +222,7 @@ def test_a_holder_that_is_letting_go_hands_over_the_lock(tmp_path, monkeypatch):
 
 def test_refusal_of_a_holder_that_never_writes_a_pid_is_prompt(tmp_path):
     """A foreign flock holder (no PID ever written) is refused within HOLDER_PID_WAIT, as unknown."""
-    from marsflap.cfd.case import HOLDER_PID_WAIT
+    from marsflap.cfd.locks import HOLDER_PID_WAIT
     case = tmp_path / "case"
     case.mkdir()
     holder = subprocess.Popen(
@@ -533,7 +537,7 @@ def test_legacy_results_are_recomputed_not_called_stale(finished):
 
 
 def test_stripping_the_integrity_block_does_not_make_a_legacy_file(finished):
-    from marsflap.cfd.runner import _set_status
+    from marsflap.cfd.status import _set_status
     _set_status(finished, "done", results_sha256=_no_nan_json(finished / RESULTS_FILE)[
         "integrity"]["results"])                             # as run_case records it
     p = finished / RESULTS_FILE

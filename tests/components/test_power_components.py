@@ -8,7 +8,7 @@ from partials_helpers import check_component, run_component
 
 from marsflap.components.battery_endurance import BatteryEndurance
 from marsflap.components.flapping_power import FlappingPower
-from marsflap.physics import casadi_kinematics as ck
+from marsflap.physics import inertial_power as ip
 
 N = 3
 POWER_INPUTS = {
@@ -65,7 +65,7 @@ def test_flapping_power_values_and_decomposition():
     m_w = 0.027 * POWER_INPUTS["mass"] / 2
     np.testing.assert_allclose(g("m_w"), m_w)
     # eq. 20 (kappa = 0.01 is nearly harmonic)
-    eq20 = ck.harmonic_mean_flap_power(m_w, POWER_INPUTS["f"], POWER_INPUTS["R"], POWER_INPUTS["Phi"])
+    eq20 = ip.harmonic_mean_flap_power(m_w, POWER_INPUTS["f"], POWER_INPUTS["R"], POWER_INPUTS["Phi"])
     np.testing.assert_allclose(g("P_inertial_flap_wing"), eq20, rtol=1e-3)
     q3S = 0.5 * POWER_INPUTS["rho"] * POWER_INPUTS["U_ref"] ** 3 * POWER_INPUTS["S"]
     np.testing.assert_allclose(g("P_aero_flap_wing"), POWER_INPUTS["CP_aero_flap"] * q3S, rtol=1e-14)
@@ -142,9 +142,9 @@ def test_battery_endurance_bad_input_never_gives_inf_or_nan(name, value, match):
 
 
 def _eq18_inputs(seed=0, n_harmonics=4):
-    from marsflap.physics import axis_power as ap
+    from marsflap.physics import moment_harmonics as mh
     rng = np.random.default_rng(seed)
-    nc = ap.n_coefficients(n_harmonics)
+    nc = mh.n_coefficients(n_harmonics)
     inputs = {k: v for k, v in POWER_INPUTS.items() if not k.startswith("CP_")}
     inputs.update(c=np.array([0.0195, 0.0595, 0.123]),
                   CM_flap_harmonics=0.3 * rng.normal(size=(N, nc)),
@@ -152,7 +152,7 @@ def _eq18_inputs(seed=0, n_harmonics=4):
     return inputs
 
 
-@pytest.mark.parametrize("inertia", ck.INERTIA_MODELS)
+@pytest.mark.parametrize("inertia", ip.INERTIA_MODELS)
 def test_eq18_power_model_partials_central_differences(inertia):
     # atol: entries of order 1e-6 (of Jacobians of order 1-10) where a step moves a sample across the
     # kink of Xi (the positive set depends on the moment series); complex step checks them exactly
@@ -168,7 +168,7 @@ def test_eq18_power_model_partials_complex_step():
 def test_eq18_power_model_is_below_its_upper_bound_and_equals_it_without_competition():
     """eq. 16-18 <= the four-term sum; with the aerodynamic series equal to the upper-bound model's
     inputs on the same histories, the upper-bound output equals FlappingPower(upper-bound)."""
-    from marsflap.physics import axis_power as ap
+    from marsflap.physics import moment_harmonics as mh
     inputs = _eq18_inputs(2)
     prob = run_component(FlappingPower(num_nodes=N, power_model="eq16-18", n_harmonics=4), inputs,
                          complex_step=False)
@@ -183,7 +183,7 @@ def test_eq18_power_model_is_below_its_upper_bound_and_equals_it_without_competi
                      CP_aero_pitch=prob.get_val("P_aero_pitch_wing") / qp)
     ub = run_component(FlappingPower(num_nodes=N), ub_inputs, complex_step=False)
     np.testing.assert_allclose(ub.get_val("P_total"), bound, rtol=1e-12)
-    assert ap.n_coefficients(4) == prob.get_val("CM_flap_harmonics").shape[1]
+    assert mh.n_coefficients(4) == prob.get_val("CM_flap_harmonics").shape[1]
 
 
 def test_eq18_power_model_rejects_bad_input():

@@ -3,8 +3,8 @@
 import numpy as np
 import openmdao.api as om
 
-from ..physics import axis_power as ap
-from ..physics import casadi_kinematics as ck
+from ..physics import inertial_power as ip
+from ..physics import moment_harmonics as mh
 from ..physics.power import (POWER_MODELS, WING_MASS_FRACTION_DEFAULT, flapping_power, flapping_power_dependencies,
                              flapping_power_eq18, flapping_power_eq18_dependencies)
 from ..physics.validation import check_range
@@ -74,7 +74,7 @@ class FlappingPower(om.ExplicitComponent):
 
     * eq. 15 inertial terms with I_phi = m_w R^2/4, I_alpha = m_w c_root^2/4 and the waveforms of
       eq. 3-4; positive part per axis (eq. 16-17); cycle mean over two periods (eq. 2), by
-      :mod:`marsflap.physics.casadi_kinematics`, whose casadi AD gives the partials.
+      :mod:`marsflap.physics.inertial_power`, whose casadi AD gives the partials.
     * aerodynamic terms from the cycle-mean positive power coefficients (the surrogate of
       :class:`~marsflap.components.aero_power_coefficients.AeroPowerCoefficients` or NS moments):
       <Xi(p_aero)> = C_P 0.5 rho U_ref^3 S per wing and axis.
@@ -85,7 +85,7 @@ class FlappingPower(om.ExplicitComponent):
     ``inertia``: ``'paper'`` (default) uses the paper's I_phi, I_alpha (eq. 15 as printed);
     ``'rigid-body'`` the rigid-body Lagrangian of the same lamina, with the chordwise offset of its
     mass centre from the pitch axis, the flap-pitch product of inertia and the coupling terms of the
-    moments (derivation in :mod:`marsflap.physics.casadi_kinematics`).  Under 'rigid-body' both
+    moments (derivation in :mod:`marsflap.physics.inertial_power`).  Under 'rigid-body' both
     inertial powers depend on both axes' kinematics, and the partials say so.
 
     ``power_model``: ``'upper-bound'`` (default) sums the four positive parts above, an upper bound of
@@ -120,21 +120,21 @@ class FlappingPower(om.ExplicitComponent):
         declare_waveform_options(self.options)
         self.options.declare("waveform_inputs", default=False, types=bool,
                              desc="make kappa, delta, pitch_amplitude inputs instead of options")
-        self.options.declare("samples_per_period", default=ck.SAMPLES_PER_PERIOD, types=int, lower=8,
-                             desc="time samples per period of the cycle means (see casadi_kinematics)")
-        self.options.declare("inertia", default="paper", values=ck.INERTIA_MODELS,
+        self.options.declare("samples_per_period", default=ip.SAMPLES_PER_PERIOD, types=int, lower=8,
+                             desc="time samples per period of the cycle means (see inertial_power)")
+        self.options.declare("inertia", default="paper", values=ip.INERTIA_MODELS,
                              desc="inertial power model: 'paper' (I_phi = m_w R^2/4, I_alpha = m_w c_root^2/4) "
                                   "or 'rigid-body' (Lagrangian with product of inertia and coupling)")
         self.options.declare("power_model", default="upper-bound", values=POWER_MODELS,
                              desc="'upper-bound': the four positive parts summed; 'eq16-18': the positive part of "
                                   "each axis' summed power from phase-resolved aerodynamic moments")
-        self.options.declare("n_harmonics", default=ap.N_HARMONICS_DEFAULT, types=int, lower=0,
+        self.options.declare("n_harmonics", default=mh.N_HARMONICS_DEFAULT, types=int, lower=0,
                              desc="harmonics of the aerodynamic moment series (power_model='eq16-18')")
 
     def setup(self):
         n = self.options["num_nodes"]
         o = self.options
-        ck.check_parameters(ValueError, kappa=o["kappa"], delta=o["delta"], A=o["pitch_amplitude"])
+        ip.check_parameters(ValueError, kappa=o["kappa"], delta=o["delta"], A=o["pitch_amplitude"])
         if o["samples_per_period"] % 4:
             raise ValueError(f"samples_per_period = {o['samples_per_period']} must be a multiple of 4 "
                              "(quarter-period grid points keep the positive set fixed)")
@@ -151,7 +151,7 @@ class FlappingPower(om.ExplicitComponent):
         self.add_input("S", val=0.014 * v, units="m**2", desc="planform area of one wing")
         eq18 = o["power_model"] == "eq16-18"
         if eq18:
-            nc = ap.n_coefficients(o["n_harmonics"])
+            nc = mh.n_coefficients(o["n_harmonics"])
             self.add_input("c", val=0.07 * v, units="m", desc="mean chord, the moment coefficients' length")
             for axis in ("flap", "pitch"):
                 self.add_input(f"CM_{axis}_harmonics", val=np.zeros((n, nc)), units=None,
@@ -195,7 +195,7 @@ class FlappingPower(om.ExplicitComponent):
             for wrt in self._wrt.values():
                 if scaled[o["power_model"]] in wrt:
                     wrt.append(factor)
-        nc = ap.n_coefficients(o["n_harmonics"])
+        nc = mh.n_coefficients(o["n_harmonics"])
         for out, wrt in self._wrt.items():
             for x in wrt:
                 if x.endswith("_harmonics"):            # (n, nc) input: one row of nc entries per node
