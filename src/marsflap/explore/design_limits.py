@@ -86,6 +86,18 @@ def add_constraints(model, constraints):
 
 
 
+def make_driver(driver="SLSQP", tol=1e-8, maxiter=200):
+    """The optimisation driver by name: OpenMDAO's ScipyOptimizeDriver with SLSQP, or IPOPT through casadi
+    (:class:`marsflap.explore.ipopt_driver.CasadiIpoptDriver`); an unknown name is an error naming both."""
+    import openmdao.api as om
+    if driver == "SLSQP":
+        return om.ScipyOptimizeDriver(optimizer="SLSQP", tol=tol, maxiter=maxiter, disp=False)
+    if driver == "IPOPT":
+        from .ipopt_driver import CasadiIpoptDriver
+        return CasadiIpoptDriver(tol=tol, maxiter=maxiter)
+    raise ValueError(f"driver = {driver!r} is unknown; allowed: 'SLSQP', 'IPOPT'")
+
+
 def _value(prob, name, units=None):
     return float(np.real(prob.get_val(name, units=units) if units else prob.get_val(name))[0])
 

@@ -95,7 +95,7 @@ def _minimise_at(payload, flight_time, start, cons, eta, actuator, options, tol=
     """One optimisation of the gross mass from ``start`` (AR, k, M); the tip Mach number held at
     start[2] unless ``free_mach``.  Returns (result dict of :func:`minimise_gross_mass`, the run Problem,
     the design-variable bounds)."""
-    from .design_limits import MACH_MIN_DEFAULT, active_limits, add_constraints
+    from .design_limits import MACH_MIN_DEFAULT, active_limits, add_constraints, make_driver
     prob = mission_problem(1, actuator=actuator, **dict(options or {}))
     bounds = {"aspect_ratio": AR_BOUNDS, "reduced_frequency": K_BOUNDS}
     prob.model.add_design_var("aspect_ratio", lower=AR_BOUNDS[0], upper=AR_BOUNDS[1])
@@ -106,13 +106,7 @@ def _minimise_at(payload, flight_time, start, cons, eta, actuator, options, tol=
     add_constraints(prob.model, cons)
     prob.model.add_objective("mass", units="kg", scaler=1.0 / max(payload, 1e-3))
     driver = driver or ("IPOPT" if free_mach else "SLSQP")
-    if driver == "SLSQP":
-        prob.driver = om.ScipyOptimizeDriver(optimizer="SLSQP", tol=tol, maxiter=maxiter, disp=False)
-    elif driver == "IPOPT":
-        from .ipopt_driver import CasadiIpoptDriver
-        prob.driver = CasadiIpoptDriver(tol=tol, maxiter=maxiter)
-    else:
-        raise ValueError(f"driver = {driver!r} is unknown; allowed: 'SLSQP', 'IPOPT'")
+    prob.driver = make_driver(driver, tol, maxiter)
     prob.setup()
     set_mission(prob, payload, flight_time, start[0], start[1], eta, mach_max=start[2], **inputs)
     result = prob.run_driver()

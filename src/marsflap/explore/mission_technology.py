@@ -152,6 +152,19 @@ def gross_mass(loads, payload, flight_time, specific_power, torque_density, effi
     return np.where(ok, g, np.nan), np.where(ok, best, -1)
 
 
+def _least_closing(closes, n, lo, hi, rtol):
+    """Lowest value in [lo, hi] for which ``closes(values)`` (vectorised over ``n`` cases) is True, by
+    bisection in ln(value) to the relative tolerance ``rtol``: NaN where even ``hi`` does not close,
+    ``lo`` where ``lo`` already does."""
+    lo_v, hi_v = np.full(n, float(lo)), np.full(n, float(hi))
+    ok_hi, ok_lo = closes(hi_v), closes(lo_v)
+    while np.any(hi_v / lo_v > 1.0 + rtol):
+        mid = np.sqrt(lo_v * hi_v)
+        c = closes(mid)
+        hi_v, lo_v = np.where(c, mid, hi_v), np.where(c, lo_v, mid)
+    return np.where(ok_lo, float(lo), np.where(ok_hi, hi_v, np.nan))
+
+
 def least_specific_power(loads, payload, flight_time, torque_density, efficiency, lo=1.0, hi=1e7,
                          rtol=1e-4, **inputs):
     """Lowest actuator specific power (W/kg) that closes the mission at some design of ``loads``, per
@@ -160,15 +173,8 @@ def least_specific_power(loads, payload, flight_time, torque_density, efficiency
     ``loads``).  NaN where the mission does not close even at ``hi`` (the torque density or the battery
     binds); ``lo`` where it closes already there."""
     td = np.atleast_1d(np.asarray(torque_density, float))
-    closes = lambda sp: np.isfinite(gross_mass(loads, payload, flight_time, sp, td, efficiency,  # noqa: E731
-                                               **inputs)[0])
-    lo_v, hi_v = np.full(td.shape, float(lo)), np.full(td.shape, float(hi))
-    ok_hi, ok_lo = closes(hi_v), closes(lo_v)
-    while np.any(hi_v / lo_v > 1.0 + rtol):
-        mid = np.sqrt(lo_v * hi_v)
-        c = closes(mid)
-        hi_v, lo_v = np.where(c, mid, hi_v), np.where(c, lo_v, mid)
-    return np.where(ok_lo, float(lo), np.where(ok_hi, hi_v, np.nan))
+    return _least_closing(lambda sp: np.isfinite(gross_mass(loads, payload, flight_time, sp, td, efficiency,
+                                                            **inputs)[0]), td.shape, lo, hi, rtol)
 
 
 def least_torque_density(loads, payload, flight_time, specific_power, efficiency, lo=1e-2, hi=1e7,
@@ -176,15 +182,8 @@ def least_torque_density(loads, payload, flight_time, specific_power, efficiency
     """Lowest torque density (N m/kg) that closes the mission, per specific power (the mirror of
     :func:`least_specific_power`)."""
     sp = np.atleast_1d(np.asarray(specific_power, float))
-    closes = lambda td: np.isfinite(gross_mass(loads, payload, flight_time, sp, td, efficiency,  # noqa: E731
-                                               **inputs)[0])
-    lo_v, hi_v = np.full(sp.shape, float(lo)), np.full(sp.shape, float(hi))
-    ok_hi, ok_lo = closes(hi_v), closes(lo_v)
-    while np.any(hi_v / lo_v > 1.0 + rtol):
-        mid = np.sqrt(lo_v * hi_v)
-        c = closes(mid)
-        hi_v, lo_v = np.where(c, mid, hi_v), np.where(c, lo_v, mid)
-    return np.where(ok_lo, float(lo), np.where(ok_hi, hi_v, np.nan))
+    return _least_closing(lambda td: np.isfinite(gross_mass(loads, payload, flight_time, sp, td, efficiency,
+                                                            **inputs)[0]), sp.shape, lo, hi, rtol)
 
 
 def technology_map(loads, payload, flight_time, specific_powers, torque_densities, efficiency, **inputs):

@@ -43,7 +43,7 @@ import openmdao.api as om
 
 from .design_limits import (MACH_LIMIT_DEFAULT, MACH_MIN_DEFAULT, PHI_MAX_DEG_DEFAULT, RE_MAX_DEFAULT,
                             _check_max_local_mach, _check_span_frequency, _value, active_constraints, add_constraints,
-                            design_constraints, mach_design_bounds, training_domain)
+                            design_constraints, mach_design_bounds, make_driver, training_domain)
 from .doe import vehicle_problem
 
 OBJECTIVES = ("specific_power", "flight_time")
@@ -135,13 +135,7 @@ def build_design_problem(mass, objective="specific_power", payload=None, free_ma
         m.add_constraint("payload", lower=payload, units="kg", ref=max(mass, 1e-12))
         cons["payload"] = (payload, None, "kg")
         m.add_objective("flight_time_flexible" if flexible else "flight_time", units="min", ref=-10.0)
-    if driver == "SLSQP":
-        prob.driver = om.ScipyOptimizeDriver(optimizer="SLSQP", tol=tol, maxiter=maxiter, disp=False)
-    elif driver == "IPOPT":
-        from .ipopt_driver import CasadiIpoptDriver
-        prob.driver = CasadiIpoptDriver(tol=tol, maxiter=maxiter)
-    else:
-        raise ValueError(f"driver = {driver!r} is unknown; allowed: 'SLSQP', 'IPOPT'")
+    prob.driver = make_driver(driver, tol, maxiter)
     prob.setup()
     prob.set_val("mass", mass, units="kg")
     x0 = dict(x0 or {})
