@@ -276,8 +276,9 @@ def main(argv=None):
                      f"{int(np.sum(np.char.startswith(st, 'infeasible')))} |")
     lines += ["", "| source | wing | max flight time (min) | max payload at >= 1 min (g) |", "|---|---|---|---|"]
     for i in range(len(cmp["source"])):
-        lines.append(f"| {cmp['source'][i]} | {cmp['wing'][i]} | {cmp['max_flight_time_min'][i]:.4g} | "
-                     f"{cmp['max_payload_g'][i]:.4g} |")
+        shown = [f"{v:.4g}" if np.isfinite(v) else "none closes"
+                 for v in (cmp["max_flight_time_min"][i], cmp["max_payload_g"][i])]
+        lines.append(f"| {cmp['source'][i]} | {cmp['wing'][i]} | {shown[0]} | {shown[1]} |")
     (out / "summary.md").write_text("\n".join(lines) + "\n")
     print(f"wrote {out} in {time.time() - t0:.0f} s")
     return summary

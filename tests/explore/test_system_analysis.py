@@ -84,3 +84,5 @@ def test_extremes_use_only_feasible_designs(designs):
     ok = np.flatnonzero(r["status"] == "ok")
     assert e["i_flight_time"] in ok and e["max_flight_time_s"] == r["results"]["flight_time_s"][ok].max()
     assert e["max_payload_kg"] <= r["results"]["payload_kg"][ok].max()
+    none = sa.extremes(r, mask=np.zeros(len(r["status"]), bool))      # nothing closes: NaN, not a 0 that reads as data
+    assert np.isnan(none["max_flight_time_s"]) and np.isnan(none["max_payload_kg"]) and none["i_flight_time"] == -1

@@ -21,6 +21,7 @@ not close: the non-battery items and the battery outweigh the vehicle; the large
 message; a non-finite result; a lost worker).
 """
 
+import math
 import time
 import warnings
 
@@ -254,14 +255,15 @@ def feasible(result, mask=None):
 
 def extremes(result, mask=None, min_flight_time=60.0):
     """The longest flight time (s) of the feasible designs (payload >= 0) and the largest payload (kg) of
-    those that fly at least ``min_flight_time`` s, with the index of each design (-1 where none)."""
+    those that fly at least ``min_flight_time`` s, with the index of each design (NaN and -1 where none
+    closes: a value of 0 would read as a design that hovers for no time)."""
     ok = feasible(result, mask)
     t, p = result["results"]["flight_time_s"], result["results"]["payload_kg"]
     out = {}
     i = np.flatnonzero(ok)
     out["max_flight_time_s"], out["i_flight_time"] = ((float(t[i].max()), int(i[np.argmax(t[i])])) if i.size
-                                                      else (0.0, -1))
+                                                      else (math.nan, -1))
     j = np.flatnonzero(ok & (t >= min_flight_time))
     out["max_payload_kg"], out["i_payload"] = ((float(p[j].max()), int(j[np.argmax(p[j])])) if j.size
-                                               else (0.0, -1))
+                                               else (math.nan, -1))
     return out
