@@ -218,24 +218,22 @@ def main(argv=None):
         d = r["designs"]
         return (f"m {d['mass'][i] * 1e3:.3g} g, AR {d['aspect_ratio'][i]:.2f}, k {d['reduced_frequency'][i]:.2f}, "
                 f"M {d['mach_max'][i]:.3f}, eta {d['eta'][i]:.2f}, mu {d['battery_fraction'][i]:.2f}")
-    for (name, wing), r in dunne_runs.items():
-        e = sa.extremes(r, min_flight_time=60.0 * MIN_FLIGHT_MIN)
-        cmp["source"].append(f"marsflap sample, {name} (tip Mach 0.1)")
+    def add_sample_row(source, wing, r, mask=None):
+        e = sa.extremes(r, mask, min_flight_time=60.0 * MIN_FLIGHT_MIN)
+        cmp["source"].append(source)
         cmp["wing"].append(wing)
         cmp["max_flight_time_min"].append(e["max_flight_time_s"] / 60)
         cmp["max_payload_g"].append(e["max_payload_kg"] * 1e3)
         cmp["design_of_max_flight_time"].append(design(r, e["i_flight_time"]))
         cmp["design_of_max_payload"].append(design(r, e["i_payload"]))
+
+    for (name, wing), r in dunne_runs.items():
+        add_sample_row(f"marsflap sample, {name} (tip Mach 0.1)", wing, r)
     for name in ("what-if", "ideal"):
         r = main_runs[name]
         for wing, mask in (("rigid", r["designs"]["eta"] <= 0.1), ("flexible", r["designs"]["eta"] >= 0.9)):
-            e = sa.extremes(r, mask, min_flight_time=60.0 * MIN_FLIGHT_MIN)
-            cmp["source"].append(f"marsflap sample, {name} (tip Mach 0.03-0.1, eta {'<= 0.1' if wing == 'rigid' else '>= 0.9'})")
-            cmp["wing"].append(wing)
-            cmp["max_flight_time_min"].append(e["max_flight_time_s"] / 60)
-            cmp["max_payload_g"].append(e["max_payload_kg"] * 1e3)
-            cmp["design_of_max_flight_time"].append(design(r, e["i_flight_time"]))
-            cmp["design_of_max_payload"].append(design(r, e["i_payload"]))
+            add_sample_row(f"marsflap sample, {name} (tip Mach 0.03-0.1, eta {'<= 0.1' if wing == 'rigid' else '>= 0.9'})",
+                           wing, r, mask)
     for wing in ("rigid", "flexible"):
         if bracket:
             cmp["source"].append("existing idealised bracket (comparison.csv)")
