@@ -123,6 +123,11 @@ TARGET_PCT = 5.0
 VARIANTS = {
     "domain2": ({"domain_scale": 2.0}, "far field twice as far (16 c beyond the wing; theirs 40 c)"),
     "dt1000": ({"steps_per_period": 1000}, "fixed time step T/1000 as theirs (ours: maxCo 1)"),
+    "schemes": ({"schemes": "li-nabawy"}, "their discretisation schemes (cellLimited gradients, "
+                "limitedLinearV 1 convection; ours: linear gradients, linearUpwind)"),
+    "outer3": ({"n_outer_correctors": 3, "n_correctors": 4},
+               "3 PIMPLE outer / 4 pressure correctors with their residual control (theirs: up to 10 / 4; "
+               "ours: 1 / 2)"),
 }
 
 
@@ -351,6 +356,8 @@ def main(argv=None):
                     help=f"a further point of their sweep (repeatable); one of {', '.join(REFERENCE['points'])}")
     ap.add_argument("--variant", action="append", default=[],
                     help=f"also run a sensitivity variant of the set-up (repeatable); one of {', '.join(VARIANTS)}")
+    ap.add_argument("--no-main-point", action="store_true",
+                    help=f"run only the --point points, not {MAIN_POINT} (its records stay in the summary)")
     ap.add_argument("--n-procs", type=int, default=2)
     ap.add_argument("--n-periods", type=int, default=5, help="periods per case (their mean: the 5th)")
     ap.add_argument("--wall-time-limit", type=float, default=6 * 3600.0, help="seconds per case")
@@ -362,7 +369,9 @@ def main(argv=None):
     for lv in levels:
         if lv not in LEVELS:
             ap.error(f"--levels: {lv!r} is not a mesh level; allowed: {', '.join(LEVELS)}")
-    points = [MAIN_POINT] + [p for p in args.point if p != MAIN_POINT]
+    points = ([] if args.no_main_point else [MAIN_POINT]) + [p for p in args.point if p != MAIN_POINT]
+    if not points:
+        ap.error("--no-main-point needs at least one --point")
     for p in points:
         if p not in REFERENCE["points"]:
             ap.error(f"--point: {p!r} is not a point of their sweep with a value in their files; allowed: "

@@ -184,7 +184,7 @@ def _write_case_files(design, case_dir, settings, n_procs, layout, meta):
         decompose["simpleCoeffs"] = {"n": _simple_split(n_procs, layout.n_cells), "delta": 0.001}
     write_dict(sysd / "decomposeParDict", "decomposeParDict", decompose)
     write_dict(sysd / "controlDict", "controlDict", _control_dict(design, settings, layout))
-    write_dict(sysd / "fvSchemes", "fvSchemes", _fv_schemes())
+    write_dict(sysd / "fvSchemes", "fvSchemes", _fv_schemes(settings))
     write_dict(sysd / "fvSolution", "fvSolution", _fv_solution(settings))
 
     t, rx, ry = motion_table(design, settings)

@@ -77,7 +77,20 @@ def _block_mesh(layout: MeshLayout):
     }
 
 
-def _fv_schemes():
+def _fv_schemes(settings=None):
+    """fvSchemes of ``settings.schemes`` (settings.SCHEMES; 'li-nabawy': their case template's)."""
+    settings = settings or RunSettings()
+    if settings.schemes == "li-nabawy":
+        return {
+            "ddtSchemes": {"default": "backward"},
+            "gradSchemes": {"default": ("cellLimited", "Gauss", "linear", 1.0)},
+            "divSchemes": {"default": "none",
+                           "div(phi,U)": ("Gauss", "limitedLinearV", 1.0),
+                           "div((nuEff*dev2(T(grad(U)))))": ("Gauss", "linear")},
+            "laplacianSchemes": {"default": ("Gauss", "linear", "corrected")},
+            "interpolationSchemes": {"default": "linear"},
+            "snGradSchemes": {"default": "corrected"},
+        }
     return {
         "ddtSchemes": {"default": "backward"},
         "gradSchemes": {"default": ("Gauss", "linear")},
@@ -101,9 +114,14 @@ def _fv_solution(settings=None):
             '"(U|UFinal)"': {"solver": "smoothSolver", "smoother": "symGaussSeidel",
                              "tolerance": 1e-7, "relTol": 0.0},
         },
-        "PIMPLE": {"nOuterCorrectors": 1, "nCorrectors": int(settings.n_correctors), "nNonOrthogonalCorrectors": 0,
+        "PIMPLE": {"nOuterCorrectors": int(settings.n_outer_correctors),
+                   "nCorrectors": int(settings.n_correctors), "nNonOrthogonalCorrectors": 0,
                    "correctPhi": False, "checkMeshCourantNo": False,
-                   "moveMeshOuterCorrectors": False},
+                   "moveMeshOuterCorrectors": False,
+                   # outer loop left once U and p are converged, as Li & Nabawy's template
+                   **({"residualControl": {"U": {"tolerance": 1e-5, "relTol": 0},
+                                           "p": {"tolerance": 1e-5, "relTol": 0}}}
+                      if settings.n_outer_correctors > 1 else {})},
     }
 
 

@@ -17,7 +17,13 @@ REFINEMENTS = {"uniform": 0, "edges": 1, "edges2": 2}
 #: domain decompositions of decomposeParDict: 'simple' (the default: a box split) or 'scotch' (graph)
 DECOMPOSITIONS = ("simple", "scotch")
 #: the solver settings of RunSettings and their defaults (left out of the identity when default)
-SOLVER_DEFAULTS = {"p_tolerance": 1e-6, "p_rel_tol": 0.05, "n_correctors": 2, "decomposition": "simple"}
+SOLVER_DEFAULTS = {"p_tolerance": 1e-6, "p_rel_tol": 0.05, "n_correctors": 2, "decomposition": "simple",
+                   "n_outer_correctors": 1, "schemes": "marsflap"}
+#: discretisation schemes (``RunSettings.schemes``): 'marsflap' (Gauss linear gradients,
+#: linearUpwind convection, limited-corrected Laplacian) or 'li-nabawy', the schemes of Li & Nabawy
+#: (2022)'s case template (lhooz/threeD_insectWings templates/case_template/backGround/system/
+#: fvSchemes: cellLimited Gauss linear 1 gradients, limitedLinearV 1 convection, corrected Laplacian)
+SCHEMES = ("marsflap", "li-nabawy")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -72,6 +78,11 @@ class RunSettings:
     p_rel_tol: float = 0.05
     n_correctors: int = 2
     decomposition: str = "simple"
+    #: PIMPLE outer correctors per time step (1: PISO mode; Li & Nabawy 2022 use up to 10 with
+    #: residual control) and the discretisation schemes (SCHEMES): the set-up differences of the
+    #: issue 19 validation; part of the identity only when not the defaults
+    n_outer_correctors: int = 1
+    schemes: str = "marsflap"
     #: far-field distance as a multiple of the default (8 c or 2 R beyond the wing's bounding box,
     #: whichever is larger; the background cell size is kept, so the cell count grows with it):
     #: the domain-size sensitivity of issue 19; part of the identity only when not 1, so every
@@ -91,6 +102,10 @@ class RunSettings:
             raise ValueError(f"p_rel_tol = {self.p_rel_tol!r} is outside the allowed range [0, 1)")
         if not (isinstance(self.n_correctors, (int, np.integer)) and 1 <= self.n_correctors <= 5):
             raise ValueError(f"n_correctors = {self.n_correctors!r} is outside the allowed range [1, 5]")
+        if not (isinstance(self.n_outer_correctors, (int, np.integer)) and 1 <= self.n_outer_correctors <= 20):
+            raise ValueError(f"n_outer_correctors = {self.n_outer_correctors!r} is outside the allowed range [1, 20]")
+        if self.schemes not in SCHEMES:
+            raise ValueError(f"schemes = {self.schemes!r} is unknown; allowed: {', '.join(SCHEMES)}")
         if not 1.0 <= self.domain_scale <= 8.0:
             raise ValueError(f"domain_scale = {self.domain_scale!r} is outside the allowed range [1, 8]")
         if self.decomposition not in DECOMPOSITIONS:
@@ -138,8 +153,8 @@ class RunSettings:
 
     def solver_suffix(self):
         """'' for the default solver settings, else e.g. '_ptol1e-05_ncorr1_scotch' (record names)."""
-        short = {"p_tolerance": "ptol", "p_rel_tol": "prel", "n_correctors": "ncorr", "decomposition": ""}
-        return "".join(f"_{short[n]}{getattr(self, n):g}" if n != "decomposition" else f"_{self.decomposition}"
+        short = {"p_tolerance": "ptol", "p_rel_tol": "prel", "n_correctors": "ncorr", "n_outer_correctors": "nouter"}
+        return "".join(f"_{short[n]}{getattr(self, n):g}" if n in short else f"_{getattr(self, n)}"
                        for n, default in SOLVER_DEFAULTS.items() if getattr(self, n) != default)
 
 
