@@ -6,7 +6,7 @@ import json
 import pytest
 
 from marsflap.cli import main
-from marsflap.explore.uncertainty import stated_accuracy
+from marsflap.explore.uncertainty import stated_precision
 
 MISSION = ["mission", "--payload", "5g", "--flight-time", "5min", "--aspect-ratio", "3", "--reduced-frequency",
            "0.25", "--eta", "0.9", "--specific-power", "1000", "--efficiency", "0.63", "--avionics-mass", "2g"]
@@ -19,7 +19,7 @@ def _size_json(capsys, *extra):
 
 def test_size_json_carries_bands_and_keeps_its_keys(capsys):
     rec = _size_json(capsys)
-    acc = stated_accuracy()
+    acc = stated_precision()
     for key in ("CL", "CL_std", "R_m", "c_m", "f_Hz", "Phi_deg", "P_total_W", "flight_time_min", "lift_to_weight"):
         assert key in rec                  # existing keys unchanged
     for key in ("R_m", "c_m", "S_m2", "f_Hz", "P_total_W", "flight_time_min", "CL", "Re"):
@@ -27,23 +27,25 @@ def test_size_json_carries_bands_and_keeps_its_keys(capsys):
         assert b["low"] < rec[key] < b["high"], key
         assert b["high"] - rec[key] == pytest.approx(b["plus_minus"]) and b["source"]
     assert rec["bands"]["CL"]["relative"] == pytest.approx(rec["band_errors"]["CL"]["combined"])
-    assert rec["band_errors"]["CL"]["data_accuracy"] == acc["CL"]
+    assert rec["band_errors"]["CL"]["data_precision"] == acc["CL"]
     assert "C_P,flap" in rec["bands"]["P_total_W"]["from"] and rec["bands"]["R_m"]["from"] == ["<CL>"]
-    assert f"data accuracy {100 * acc['CL']:.1f} %" in rec["bands"]["R_m"]["source"]
+    assert f"data precision {100 * acc['CL']:.1f} %" in rec["bands"]["R_m"]["source"]
     assert "ensemble spread (network disagreement)" in rec["bands"]["R_m"]["source"]
     assert rec["bands"]["Phi_deg"]["plus_minus"] == 0.0 and rec["bands"]["Phi_deg"]["from"] == []
     assert rec["lift_margin"]["M"] == 1.0
+    # the bands are precision bands, and say what they leave out (issue 19)
+    assert "precision band" in rec["band_method"] and "Li & Nabawy" in rec["band_method"]
 
 
 def test_size_table_shows_the_band_beside_each_number(capsys):
     assert main(["size"]) == 0
     out = capsys.readouterr().out
-    acc = stated_accuracy()
+    acc = stated_precision()
     rows = {line[:55].strip(): line[55:] for line in out.splitlines()}
     for label in ("wing span R", "mean chord c", "flapping frequency f", "total power (rigid)",
                   "flight time (battery fraction 0.5)", "Reynolds number Re"):
         assert "+- " in rows[label] and "from <CL>" in rows[label], label
-    assert f"data accuracy {100 * acc['CL']:.1f} %" in rows["mean lift coefficient <CL>"]
+    assert f"data precision {100 * acc['CL']:.1f} %" in rows["mean lift coefficient <CL>"]
     assert "e-04" in rows["<CL> ensemble spread (network disagreement)"]       # labelled as spread, not accuracy
     assert "exact" in rows["flapping amplitude Phi"]
     assert "analytic total derivatives" in rows["bands (+-)"] and "lift margin (--lift-margin)" in rows

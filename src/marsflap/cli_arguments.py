@@ -111,5 +111,5 @@ def parse_lift_margin(text):
 
 LIFT_MARGIN_HELP = ("size so that the lift at the surrogate's <CL> is M times the weight (the lift requirement x M, "
                     "i.e. sized with <CL>/M; M >= 1, default 1), or 'band': M = 1/(1 - e_CL), e_CL the <CL> error "
-                    "(data accuracy and ensemble spread, root-sum-square) of the design sized without margin, so "
+                    "(data precision and ensemble spread, root-sum-square) of the design sized without margin, so "
                     "that the vehicle still hovers at the lower end of the <CL> band")

@@ -124,7 +124,7 @@ def _mission_lift_margin(args, inputs, margin):
         prob = solve_mission(args.payload, args.flight_time, args.aspect_ratio, args.reduced_frequency,
                              actuator=args.actuator, **inputs)
         spread = uncertainty.ensemble_spread(prob)
-        e_cl = uncertainty.coefficient_errors(uncertainty.stated_accuracy(), {"CL": spread["CL"]})["CL"]
+        e_cl = uncertainty.coefficient_errors(uncertainty.stated_precision(), {"CL": spread["CL"]})["CL"]
     M, f = uncertainty.lift_margin_factor(margin, e_cl)
     import numpy as np
     M, f = float(np.ravel(M)[0]), float(np.ravel(f)[0])

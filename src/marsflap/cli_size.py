@@ -117,7 +117,7 @@ def _size(args):
 def _size_bands(record, res, given_margin):
     """Add the lift margin and the bands (:mod:`marsflap.explore.uncertainty`) to a ``size`` record:
     'bands' {JSON key: {low, high, plus_minus, relative, from, contributions, source}}, 'band_errors'
-    (data accuracy and ensemble spread per coefficient), 'band_method', 'lift_margin',
+    (data precision and ensemble spread per coefficient), 'band_method', 'lift_margin',
     'lift_to_weight_at_surrogate_CL' (2<L>/W with the surrogate's <CL>, = the margin)."""
     from .explore import uncertainty as u
     sources = res["band_sources"][0]

@@ -26,21 +26,21 @@ def vehicle():
     return prob, bands, sources[0]
 
 
-def test_stated_accuracy_is_the_registry_s(vehicle):
-    acc = u.stated_accuracy()
+def test_stated_precision_is_the_registry_s(vehicle):
+    acc = u.stated_precision()
     text = describe()
     for q in u.QUANTITIES:       # the numbers describe() prints are the ones propagated
         assert f"{q} {100 * acc[q]:.1f} %" in text
     _, _, sources = vehicle
-    assert sources["CL"]["data_accuracy"] == acc["CL"] and 0 < sources["CL"]["ensemble_spread"] < 0.05
+    assert sources["CL"]["data_precision"] == acc["CL"] and 0 < sources["CL"]["ensemble_spread"] < 0.05
     assert sources["CL"]["combined"] == pytest.approx(np.hypot(acc["CL"], sources["CL"]["ensemble_spread"]))
 
 
-def test_a_model_without_stated_accuracy_has_only_the_spread():
-    acc, stated = u.stated_accuracy("quasi-steady"), u.accuracy_stated("quasi-steady")
+def test_a_model_without_stated_precision_has_only_the_spread():
+    acc, stated = u.stated_precision("quasi-steady"), u.precision_stated("quasi-steady")
     assert acc == {q: 0.0 for q in u.QUANTITIES} and not any(stated.values())
     text = u.source_text("CL", u.error_sources(acc, {"CL": np.array([0.01])}, stated)["CL"])
-    assert "no data accuracy stated" in text and "ensemble spread (network disagreement) 1 %" in text
+    assert "no data precision stated" in text and "ensemble spread (network disagreement) 1 %" in text
 
 
 @pytest.mark.parametrize("q", list(u.QUANTITIES))
@@ -79,7 +79,7 @@ def test_lift_margin_multiplies_the_lift_requirement():
     assert 1.05 < (m["S"] / base["S"])[0] < 1.15     # the wing itself: 1.1 up to the change of <CL> with Re
     assert m["lift_margin"][0] == 1.1 and m["CL_factor"][0] == pytest.approx(1 / 1.1)
     band = size_design(0.01, 4.0, 0.2, lift_margin="band", bands=True)
-    e = np.hypot(u.stated_accuracy()["CL"], base["CL_std"][0] / base["CL"][0])
+    e = np.hypot(u.stated_precision()["CL"], base["CL_std"][0] / base["CL"][0])
     assert band["lift_margin"][0] == pytest.approx(1 / (1 - e), rel=1e-12)
 
 
@@ -105,5 +105,5 @@ def test_mission_band_ends_are_re_solves():
     assert b["low"] < rec["gross_mass_kg"] < b["high"] and b["plus"] > b["minus"] > 0   # the spiral: skewed up
     # the linearised band lies between the two sides of the re-solved one
     assert b["minus"] < b["linearised_plus_minus"] < b["plus"]
-    acc = u.stated_accuracy()["CL"]
-    assert f"data accuracy {100 * acc:.1f} %" in b["source"] and "re-solves" in b["source"]
+    acc = u.stated_precision()["CL"]
+    assert f"data precision {100 * acc:.1f} %" in b["source"] and "re-solves" in b["source"]

@@ -72,14 +72,14 @@ def size_design(mass, aspect_ratio=4.0, reduced_frequency=0.2, mach_max=0.1, atm
     ``lift_margin`` M (a number >= 1, default 1, or 'band'): the design is sized so that the lift at
     the surrogate's <CL> is M times the weight (the lift requirement multiplied by M; in the model,
     ``CL_factor`` = 1/M in the lift balance, so ``lift`` is the weight share and ``CL`` the surrogate's).
-    'band': M = 1/(1 - e_CL) with e_CL the <CL> error of the design sized without margin (data accuracy
+    'band': M = 1/(1 - e_CL) with e_CL the <CL> error of the design sized without margin (data precision
     and ensemble spread, root-sum-square, :mod:`marsflap.explore.uncertainty`): the vehicle then hovers
     with <CL> at the lower end of its band.  The dict has ``lift_margin`` (M per design) and
     ``CL_factor``.
 
     ``bands=True`` adds ``bands`` ({key of SIZING_BAND_OUTPUTS / POWER_BAND_OUTPUTS: entry of
     :func:`marsflap.explore.uncertainty.propagate`}, relative half-widths, linearised with analytic
-    total derivatives through the Newton loop) and ``band_sources`` (per design, the data accuracy and
+    total derivatives through the Newton loop) and ``band_sources`` (per design, the data precision and
     ensemble spread of each coefficient, :func:`marsflap.explore.uncertainty.error_sources`).
     """
     from . import uncertainty
@@ -111,7 +111,7 @@ def size_design(mass, aspect_ratio=4.0, reduced_frequency=0.2, mach_max=0.1, atm
     if isinstance(margin, str):           # 'band': the <CL> error at the design sized without margin
         prob = solve_problem(model, inputs, n, subsystem="sizing", **options)
         spread = uncertainty.ensemble_spread(prob)
-        e_cl = uncertainty.coefficient_errors(uncertainty.stated_accuracy(surrogate), {"CL": spread["CL"]})["CL"]
+        e_cl = uncertainty.coefficient_errors(uncertainty.stated_precision(surrogate), {"CL": spread["CL"]})["CL"]
         margin = uncertainty.lift_margin_factor("band", e_cl)[0]
     margin, cl_factor = uncertainty.lift_margin_factor(np.broadcast_to(margin, (n,)).astype(float))
     if np.any(margin != 1.0):

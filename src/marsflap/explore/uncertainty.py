@@ -1,12 +1,18 @@
-"""Bands on the numbers of a sized design: the data's stated accuracy and the ensemble spread of the
+"""Bands on the numbers of a sized design: the data's stated precision and the ensemble spread of the
 surrogate coefficients (<CL>, C_P,flap, C_P,pitch), propagated through the Newton-solved model.
+
+The bands are **precision** bands: they hold the NS data's distance to marsflap's own finer meshes,
+not the distance of the NS set-up to an independent reference.  That accuracy (against Li & Nabawy
+2022, :func:`marsflap.surrogate.registry.validation`) is named in every band's source
+(:data:`NOT_IN_BAND`) but not added: it is measured at Re 100 only (+13 % at AR 3, +20 % at AR 1.5),
+outside the Re range of the designs.
 
 Inputs, per coefficient q (:data:`QUANTITIES`), as relative errors:
 
-* the **data accuracy** e_data,q that the model's training data state: the ``combined_error`` of the
+* the **data precision** e_data,q that the model's training data state: the ``combined_error`` of the
   mesh-corrected data (leave-one-out and target uncertainty, an rms relative error,
   :func:`marsflap.campaign.mesh_correction.combined_error`), read from the manifest of the model's
-  <CL> network, where :func:`marsflap.surrogate.registry.describe` reads it (:func:`stated_accuracy`).
+  <CL> network, where :func:`marsflap.surrogate.registry.describe` reads it (:func:`stated_precision`).
   An rms error is taken here as the half-width of the band (a one-sigma band, not a bound); a model
   whose data state no such number (e.g. 'navier-stokes', 'quasi-steady') has e_data = 0 and its bands
   say so.
@@ -44,12 +50,15 @@ from ..surrogate import registry
 QUANTITIES = {"CL": ("CL_factor", "<CL>"), "CP_aero_flap": ("CP_aero_flap_factor", "C_P,flap"),
               "CP_aero_pitch": ("CP_aero_pitch_factor", "C_P,pitch")}
 
+#: what the bands leave out (the precision/accuracy split of issue 19), in every band's method
+NOT_IN_BAND = ("a precision band: the NS set-up's accuracy against a published computation (Li & Nabawy "
+               "2022, at Re 100; the model's description states it) is not in it")
 #: how the bands are computed, for tables and JSON
 METHOD = ("linearised: OpenMDAO analytic total derivatives through the Newton loop(s) of each number with "
           "respect to multiplicative error factors on <CL> (in the lift balance) and on the aerodynamic power "
-          "of each axis; coefficient errors = data accuracy (stated combined rms error, taken as the band "
+          "of each axis; coefficient errors = data precision (stated combined rms error against finer meshes, taken as the band "
           "half-width) and ensemble spread (network disagreement), root-sum-square; the three coefficients' "
-          "errors combined root-sum-square")
+          "errors combined root-sum-square; " + NOT_IN_BAND)
 
 #: outputs of the sizing loop that carry a band: size_design key -> (promoted name, units)
 SIZING_BAND_OUTPUTS = {"Re": ("Re", None), "c": ("c", "m"), "R": ("R", "m"), "S": ("S", "m**2"),
@@ -66,18 +75,18 @@ MISSION_BAND_OUTPUTS = {"gross_mass_kg": ("mass", "kg"), "battery_kg": ("m_batte
                         "P_electric_W": ("P_electric", "W")}
 
 
-def stated_accuracy(surrogate="default"):
+def stated_precision(surrogate="default"):
     """{quantity: relative error} stated by the training data of model ``surrogate`` (a name or
-    directory): :func:`marsflap.surrogate.registry.stated_accuracy` (the ``combined_error`` of its
+    directory): :func:`marsflap.surrogate.registry.stated_precision` (the ``combined_error`` of its
     mesh-corrected data, an rms relative error, the value ``describe`` prints).  0.0 for a quantity the
-    data state nothing for (and :func:`accuracy_stated` then says False)."""
-    errors = registry.stated_accuracy(surrogate)
+    data state nothing for (and :func:`precision_stated` then says False)."""
+    errors = registry.stated_precision(surrogate)
     return {q: float(errors.get(q, 0.0)) for q in QUANTITIES}
 
 
-def accuracy_stated(surrogate="default"):
+def precision_stated(surrogate="default"):
     """{quantity: bool}: whether the data of model ``surrogate`` state an accuracy for it."""
-    errors = registry.stated_accuracy(surrogate)
+    errors = registry.stated_precision(surrogate)
     return {q: q in errors for q in QUANTITIES}
 
 
@@ -115,29 +124,29 @@ def ensemble_spread(prob):
 
 
 def coefficient_errors(accuracy, spread):
-    """{quantity: e_q} = sqrt(e_data^2 + e_spread^2) per design, root-sum-square of the data accuracy
+    """{quantity: e_q} = sqrt(e_data^2 + e_spread^2) per design, root-sum-square of the data precision
     (``accuracy``: {q: float}) and the ensemble spread (``spread``: {q: array}) of every quantity in
     ``spread``."""
     return {q: np.sqrt(accuracy.get(q, 0.0) ** 2 + np.asarray(s) ** 2) for q, s in spread.items()}
 
 
 def error_sources(accuracy, spread, stated=None, i=0):
-    """{quantity: {'data_accuracy', 'ensemble_spread', 'combined', 'accuracy_stated'}} of design ``i``,
+    """{quantity: {'data_precision', 'ensemble_spread', 'combined', 'precision_stated'}} of design ``i``,
     relative errors, and a text per quantity (:func:`source_text`)."""
     out = {}
     for q, s in spread.items():
         e_d, e_s = float(accuracy.get(q, 0.0)), float(np.ravel(s)[i])
-        out[q] = {"data_accuracy": e_d, "ensemble_spread": e_s, "combined": math.hypot(e_d, e_s),
-                  "accuracy_stated": bool((stated or {}).get(q, e_d > 0))}
+        out[q] = {"data_precision": e_d, "ensemble_spread": e_s, "combined": math.hypot(e_d, e_s),
+                  "precision_stated": bool((stated or {}).get(q, e_d > 0))}
     return out
 
 
 def source_text(q, src):
-    """'<CL>: data accuracy 9.3 % (stated rms error, as half-width) + ensemble spread (network
+    """'<CL>: data precision 9.3 % (stated rms error, as half-width) + ensemble spread (network
     disagreement) 0.06 %, root-sum-square 9.3 %' for one quantity's entry of :func:`error_sources`."""
     label = QUANTITIES[q][1]
-    data = (f"data accuracy {100 * src['data_accuracy']:.1f} % (stated combined rms error, taken as half-width)"
-            if src["accuracy_stated"] else "no data accuracy stated by the model")
+    data = (f"data precision {100 * src['data_precision']:.1f} % (stated combined rms error against finer "
+            f"meshes, taken as half-width)" if src["precision_stated"] else "no data precision stated by the model")
     return (f"{label}: {data} + ensemble spread (network disagreement) {100 * src['ensemble_spread']:.2g} % "
             f"-> {100 * src['combined']:.3g} % (root-sum-square)")
 
@@ -195,7 +204,7 @@ def band_record(value, band, sources, i=0, threshold=1e-9):
 def coefficient_band(value, src):
     """The band of a coefficient itself (<CL> at the design): +- its combined error (no propagation)."""
     pm = abs(value) * src["combined"]
-    short = (f"data accuracy {100 * src['data_accuracy']:.1f} % + " if src["accuracy_stated"] else "") + \
+    short = (f"data precision {100 * src['data_precision']:.1f} % + " if src["precision_stated"] else "") + \
         f"ensemble spread {100 * src['ensemble_spread']:.2g} %"
     return {"low": value - pm, "high": value + pm, "plus_minus": pm, "relative": src["combined"],
             "from": [short], "contributions": {}, "source": source_text("CL", src)}
@@ -300,14 +309,14 @@ def lift_margin_factor(margin, cl_error=None):
 
 def design_bands(prob, outputs, surrogate="default", power_surrogate=None):
     """Bands of ``outputs`` ({key: (promoted name, units)}) of a run Problem holding a marsflap model:
-    the data accuracy of ``surrogate`` for <CL> and of ``power_surrogate`` (default: ``surrogate``) for
+    the data precision of ``surrogate`` for <CL> and of ``power_surrogate`` (default: ``surrogate``) for
     the C_P, combined with the ensemble spread at the design (:func:`ensemble_spread`), propagated by
     :func:`propagate`.  Returns (bands, sources): sources[i] = :func:`error_sources` of design i."""
-    acc = stated_accuracy(surrogate)
-    stated = accuracy_stated(surrogate)
+    acc = stated_precision(surrogate)
+    stated = precision_stated(surrogate)
     if power_surrogate and power_surrogate != surrogate:
         try:
-            p_acc, p_stated = stated_accuracy(power_surrogate), accuracy_stated(power_surrogate)
+            p_acc, p_stated = stated_precision(power_surrogate), precision_stated(power_surrogate)
         except ValueError:                 # a phase-only model without a <CL> network: nothing stated
             p_acc, p_stated = {q: 0.0 for q in QUANTITIES}, {q: False for q in QUANTITIES}
         for q in ("CP_aero_flap", "CP_aero_pitch"):
@@ -322,9 +331,10 @@ def design_bands(prob, outputs, surrogate="default", power_surrogate=None):
 #: how mission bands are computed, for tables and JSON
 MISSION_METHOD = ("band ends by direct re-solves of the mission (both Newton loops) at each coefficient's error "
                   "factor 1 -/+ e (the mass spiral is far from linear in <CL>), the coefficients' shifts combined "
-                  "root-sum-square per side; coefficient errors = data accuracy (stated combined rms error, taken "
+                  "root-sum-square per side; coefficient errors = data precision (stated combined rms error against finer meshes, taken "
                   "as the band half-width) and ensemble spread (network disagreement), root-sum-square; "
-                  "'linearised_plus_minus': the first-order band from OpenMDAO analytic totals, for comparison")
+                  "'linearised_plus_minus': the first-order band from OpenMDAO analytic totals, for comparison; "
+                  + NOT_IN_BAND)
 
 
 def mission_bands(prob, report, outputs=None):
@@ -335,7 +345,7 @@ def mission_bands(prob, report, outputs=None):
     band ends of :func:`mission_band_ends` and ``plus``/``minus`` their distances from the value
     (None where a band end does not close)."""
     outputs = {k: v for k, v in (outputs or MISSION_BAND_OUTPUTS).items() if k in report}
-    acc, stated = stated_accuracy(_mission_surrogate(prob)), accuracy_stated(_mission_surrogate(prob))
+    acc, stated = stated_precision(_mission_surrogate(prob)), precision_stated(_mission_surrogate(prob))
     spread = ensemble_spread(prob)
     errors = coefficient_errors(acc, spread)
     sources = error_sources(acc, spread, stated, 0)

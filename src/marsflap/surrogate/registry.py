@@ -179,7 +179,7 @@ def validation_text(record):
             f"<CL> {points} ({record['record']})")
 
 
-def stated_accuracy(name="default"):
+def stated_precision(name="default"):
     """{quantity: relative error} the training data of model ``name`` state: the combined error (an rms
     relative error against marsflap's finer meshes, campaign.mesh_correction) of mesh-corrected data,
     from the manifest of its <CL> network; {} where the data state none."""
@@ -195,7 +195,7 @@ def describe(name="default"):
     m = ens.manifest
     dataset = m["trained_on"]["dataset"]
     accuracy = KNOWN_ACCURACY.get(dataset)
-    corrected = stated_accuracy(name)
+    corrected = stated_precision(name)
     if corrected:       # the corrected data carry their own measured error (campaign.mesh_correction)
         accuracy = ("precision (against marsflap's own finer meshes): mesh-corrected medium data, "
                     "combined error (leave-one-out and target uncertainty) " + ", ".join(f"{q} {100 * e:.1f} %" for q, e in corrected.items()))
