@@ -11,7 +11,10 @@ runs/results/mesh_correction/:
   corrected data, and the correction applied to each database record;
 * correction.md -- the same as tables;
 * correction.png -- r at the points and the fitted model across k, for AR 2 / 4 / 6 (model lines at
-  Re 100, 1225, 15 000).
+  Re 100, 1225, 15 000);
+* cost_curve.{json,md,png} -- cost against error (``marsflap.campaign.correction_cost``): the error of
+  data at each candidate database level (coarse, medium, baseline), uncorrected and corrected, against
+  the cost of a case, and the floor set by the targets' uncertainty against the ladders' finest level.
 
 Nothing is run (no NS); re-running the script picks up records added since (e.g. the extra-fine pass:
 a ladder's finest three levels are used).
@@ -29,6 +32,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+from marsflap.campaign import correction_cost as cc  # noqa: E402
 from marsflap.campaign import mesh_correction as mc  # noqa: E402
 from marsflap.campaign import mesh_ladders as ml  # noqa: E402
 from marsflap.campaign import records  # noqa: E402
@@ -247,6 +251,58 @@ def plot(result, path):
     plt.close(fig)
 
 
+def plot_cost_curve(curve, floor, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    qs = list(ml.QUANTITIES)
+    fig, axes = plt.subplots(1, len(qs), figsize=(13, 3.8), sharey=True)
+    for ax, q in zip(axes, qs):
+        rows = [r for r in curve["levels"] if r["cost"] and "error" not in r["quantities"][q]]
+        x = [r["cost"]["cell_steps_per_period"] for r in rows]
+        for key, style, label in (("uncorrected_rms", "o--", "data at the level, uncorrected (rms)"),
+                                  ("loo_rms", "s-", "corrected, leave-one-out (rms)"),
+                                  ("combined_error", "D-", "corrected, combined error (stated)")):
+            ax.plot(x, [100 * r["quantities"][q][key] for r in rows], style, label=label)
+        for r, xi in zip(rows, x):
+            ax.annotate(r["level"], (xi, 100 * r["quantities"][q]["combined_error"]), fontsize=7,
+                        textcoords="offset points", xytext=(3, 4))
+        fr = [r for r in floor["rows"] if r["cost"] and r["u_target_rms"].get(q) is not None]
+        ax.plot([r["cost"]["cell_steps_per_period"] for r in fr], [100 * r["u_target_rms"][q] for r in fr],
+                "k^:", label=f"floor: target uncertainty vs finest level ({floor['n_ladders']} ladders)")
+        for r in fr:
+            ax.annotate(f"finest {r['finest']}", (r["cost"]["cell_steps_per_period"], 100 * r["u_target_rms"][q]),
+                        fontsize=7, textcoords="offset points", xytext=(3, -10))
+        ax.axhline(5.0 if q == "CL" else 7.0, color="r", lw=0.8, ls=":", label="issue 19 goal")
+        ax.set_xscale("log")
+        ax.set_title(ml.QUANTITIES[q], fontsize=10)
+        ax.set_xlabel("cost of one case: cells x time steps per period")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("relative error (%)")
+    axes[-1].legend(fontsize=7, loc="upper right")
+    fig.suptitle("Mesh-corrected NS data: error against the cost of a case (precision against marsflap's "
+                 "own finer meshes)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def write_cost_curve(studies, out):
+    """cost_curve.{json,md,png} in ``out`` from the ladders under ``studies``."""
+    ladders = ml.read_ladders(studies)
+    curve, floor = cc.cost_error_curve(ladders, studies), cc.floor_by_finest_level(ladders, studies)
+    (out / "cost_curve.json").write_text(json.dumps({"by_level": curve, "floor": floor}, indent=1,
+                                                    allow_nan=False) + "\n")
+    md = ("# Cost against error of the mesh-corrected NS data\n\nWritten by `runs/mesh_correction.py` "
+          "(`marsflap.campaign.correction_cost`). Precision against marsflap's own finer meshes, not "
+          "accuracy.\n\n## By database level\n\n" + cc.curve_markdown(curve)
+          + "\n\n## The floor: target uncertainty against the ladders' finest level\n\n" + cc.floor_markdown(floor) + "\n")
+    (out / "cost_curve.md").write_text(md)
+    plot_cost_curve(curve, floor, out / "cost_curve.png")
+    return md
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--studies", type=Path, default=STUDIES)
@@ -266,6 +322,7 @@ def main(argv=None):
     (args.out / "correction.md").write_text(md)
     plot(result, args.out / "correction.png")
     print(md)
+    print(write_cost_curve(args.studies, args.out))
     return 0
 
 
