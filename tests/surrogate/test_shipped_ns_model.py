@@ -22,7 +22,7 @@ NAMES = ["aspect_ratio", "reduced_frequency", "Re"]
 
 def test_the_medium_model_stays_selectable_and_labelled():
     """The default until the v2 model (issue 13): selectable by name, labelled medium mesh, high fidelity."""
-    assert DEFAULT_MODEL == "navier-stokes-v2"
+    assert DEFAULT_MODEL == "navier-stokes-v3"
     assert model_directory("navier-stokes") != model_directory("default")
     for output in ns_source.OUTPUTS:
         man = load_ensemble("navier-stokes", output).manifest

@@ -1,4 +1,4 @@
-"""The shipped v2 default ('navier-stokes-v2', HIGH FIDELITY, issue 13): trained on the complete v2
+"""The shipped v2 model ('navier-stokes-v2', the default until v3, HIGH FIDELITY, issue 13): trained on the complete v2
 database (125 medium-mesh cases with phase-binned histories) times the mesh correction learned from the
 resolution studies, with the phase-resolved networks that power_model='eq16-18' needs.  Its
 provenance, the held-out errors recorded beside the paper's, the stated accuracy (the corrected data's
@@ -23,15 +23,15 @@ CORRECTION = ROOT / "runs" / "results" / "mesh_correction" / "correction.json"
 X = np.array([[4.0, 0.2, 853.47], [2.0, 0.6, 12000.0], [6.0, 0.4, 200.0]])
 
 
-def test_v2_is_the_default_and_the_medium_models_stay_selectable():
-    assert DEFAULT_MODEL == "navier-stokes-v2"
-    assert model_directory("default") == model_directory("navier-stokes-v2")
+def test_v2_and_the_medium_models_stay_selectable():
+    assert DEFAULT_MODEL == "navier-stokes-v3"
+    assert model_directory("default") != model_directory("navier-stokes-v2")
     for output in ns_source.OUTPUTS:
-        man = load_ensemble("default", output).manifest
+        man = load_ensemble("navier-stokes-v2", output).manifest
         assert man["fidelity"].startswith("high") and "mesh correction" in man["label"]
     for medium in ("navier-stokes", "navier-stokes-first-two-periods"):
         assert medium in MODELS and "mesh correction" not in load_ensemble(medium, "CL").manifest["label"]
-    text = describe()
+    text = describe("navier-stokes-v2")
     assert "precision (against marsflap's own finer meshes): mesh-corrected medium data, combined error" in text
     assert "CL 9.3 %" in text
     assert "below the fine mesh" in describe("navier-stokes")          # the medium label keeps its accuracy

@@ -35,8 +35,8 @@ OPTIONAL_MODELS = {"navier-stokes-v2": DATA_DIR / "navier_stokes_v2",
                    "navier-stokes-v3": DATA_DIR / "navier_stokes_v3"}
 MODELS.update({name: path for name, path in OPTIONAL_MODELS.items() if (path / "CL.json").exists()})
 
-#: the model used when none is named: the v2 model (issue 13; the medium models stay selectable by name)
-DEFAULT_MODEL = "navier-stokes-v2"
+#: the model used when none is named: the v3 model (issue 19; v2 and the medium models stay selectable by name)
+DEFAULT_MODEL = "navier-stokes-v3"
 
 
 def model_directory(name="default"):
