@@ -26,6 +26,7 @@ def test_every_ns_model_names_its_validation_as_accuracy(name):
     text = registry.describe(name)
     assert "accuracy (validation of the NS set-up, medium mesh, against Li & Nabawy 2022" in text
     assert "+13 % at AR 3 / Re 100" in text and "+20 % at AR 1.5 / Re 100" in text
+    assert "+7 % at AR 3 / Re 1000" in text
     assert registry.validation(name)["CL_diff_pct"] == registry.NS_SETUP_VALIDATION["CL_diff_pct"]
 
 

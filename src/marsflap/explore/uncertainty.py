@@ -4,8 +4,9 @@ surrogate coefficients (<CL>, C_P,flap, C_P,pitch), propagated through the Newto
 The bands are **precision** bands: they hold the NS data's distance to marsflap's own finer meshes,
 not the distance of the NS set-up to an independent reference.  That accuracy (against Li & Nabawy
 2022, :func:`marsflap.surrogate.registry.validation`) is named in every band's source
-(:data:`NOT_IN_BAND`) but not added: it is measured at Re 100 only (+13 % at AR 3, +20 % at AR 1.5),
-outside the Re range of the designs.
+(:data:`NOT_IN_BAND`) but not added: it is measured at three points of their sweep only (+13 % at
+AR 3 / Re 100, +20 % at AR 1.5 / Re 100, +7 % at AR 3 / Re 1000), a gap that shrinks with Re and is
+not explained.
 
 Inputs, per coefficient q (:data:`QUANTITIES`), as relative errors:
 
@@ -52,7 +53,7 @@ QUANTITIES = {"CL": ("CL_factor", "<CL>"), "CP_aero_flap": ("CP_aero_flap_factor
 
 #: what the bands leave out (the precision/accuracy split of issue 19), in every band's method
 NOT_IN_BAND = ("a precision band: the NS set-up's accuracy against a published computation (Li & Nabawy "
-               "2022, at Re 100; the model's description states it) is not in it")
+               "2022, at Re 100 and 1000; the model's description states it) is not in it")
 #: how the bands are computed, for tables and JSON
 METHOD = ("linearised: OpenMDAO analytic total derivatives through the Newton loop(s) of each number with "
           "respect to multiplicative error factors on <CL> (in the lift balance) and on the aerodynamic power "

@@ -159,7 +159,7 @@ KNOWN_ACCURACY = {
 NS_SETUP_VALIDATION = {
     "reference": "Li & Nabawy 2022 (Insects 13(5):459), 3D NS, OpenFOAM-7, 3 M cells",
     "level": "medium",
-    "CL_diff_pct": {"AR3_Re100": 13.0, "AR1.5_Re100": 20.0},
+    "CL_diff_pct": {"AR3_Re100": 13.0, "AR1.5_Re100": 20.0, "AR3_Re1000": 7.0},
     "record": "runs/results/validation/li_nabawy.md",
 }
 
