@@ -2,6 +2,7 @@
 --lift-margin."""
 
 import json
+import re
 
 import pytest
 
@@ -46,7 +47,7 @@ def test_size_table_shows_the_band_beside_each_number(capsys):
                   "flight time (battery fraction 0.5)", "Reynolds number Re"):
         assert "+- " in rows[label] and "from <CL>" in rows[label], label
     assert f"data precision {100 * acc['CL']:.1f} %" in rows["mean lift coefficient <CL>"]
-    assert "e-04" in rows["<CL> ensemble spread (network disagreement)"]       # labelled as spread, not accuracy
+    assert re.fullmatch(r"\s*\d\.\de-0\d", rows["<CL> ensemble spread (network disagreement)"])  # spread, not accuracy
     assert "exact" in rows["flapping amplitude Phi"]
     assert "analytic total derivatives" in rows["bands (+-)"] and "lift margin (--lift-margin)" in rows
 
@@ -82,7 +83,9 @@ def test_mission_json_and_table_carry_bands(capsys):
         assert b["low"] < rec[key] < b["high"] and "<CL>" in b["from"], key
         assert "re-solves" in b["source"] and b["linearised_plus_minus"] > 0
     assert rec["lift_margin"]["M"] == 1.0 and "payload_kg" in rec            # existing keys kept
-    assert main(MISSION + ["--lift-margin", "1.1"]) == 0
+    # (a stronger actuator than MISSION's, so that the margin's band ends still close)
+    stronger = [("1200" if a == "1000" else a) for a in MISSION]
+    assert main(stronger + ["--lift-margin", "1.1"]) == 0
     out = capsys.readouterr().out
     gross = next(line for line in out.splitlines() if line.startswith("gross mass") and "+" in line)
     assert "from <CL>, C_P,flap, C_P,pitch" in gross

@@ -55,8 +55,21 @@ def _dataset(args):
 DEBUG_ENV = "MARSFLAP_DEBUG"
 
 
+class _HelpFormatter(argparse.HelpFormatter):
+    """Help text wrapped at blanks only: model names such as navier-stokes-v3 stay whole."""
+
+    def _split_lines(self, text, width):
+        import textwrap
+        return textwrap.wrap(self._whitespace_matcher.sub(" ", text).strip(), width, break_on_hyphens=False)
+
+
 class _Parser(argparse.ArgumentParser):
-    """ArgumentParser whose usage errors are one line (and whose sub-parsers are the same class)."""
+    """ArgumentParser whose usage errors are one line (and whose sub-parsers are the same class), with
+    help wrapped at blanks only (:class:`_HelpFormatter`)."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", _HelpFormatter)
+        super().__init__(*args, **kwargs)
 
     def error(self, message):
         self.exit(2, f"{self.prog}: error: {one_line(message)} (see {self.prog} --help)\n")

@@ -54,7 +54,7 @@ def test_check_totals_complex_step():
 
 
 def test_reference_design_10g_ar4_k02():
-    """Fig. 8-9 reference design; regression values with the defaults (navier-stokes-v2, eq. 16-18)."""
+    """Fig. 8-9 reference design; regression values with the defaults (navier-stokes-v3, eq. 16-18)."""
     prob = _vehicle(np.array([0.01]), np.array([4.0]), np.array([0.2]))
     g = lambda name, units=None: float(prob.get_val(name, units=units)[0])  # noqa: E731
     m_w = 0.027 * 0.01 / 2
@@ -62,11 +62,11 @@ def test_reference_design_10g_ar4_k02():
     # eq. 20 holds on the sized wing
     assert g("P_inertial_flap_wing") == pytest.approx(
         ip.harmonic_mean_flap_power(m_w, g("f"), g("R"), g("Phi")), rel=1e-3)
-    assert g("P_inertial") == pytest.approx(1.851, rel=2e-3)
+    assert g("P_inertial") == pytest.approx(1.841, rel=2e-3)
     assert g("P_aero") == pytest.approx(0.644, rel=2e-2)        # surrogate-dependent (quasi-steady: 0.566)
     # eq. 16-18 on the summed axis power lies below the four-term sum of the same histories
     assert g("P_total_upper_bound") == pytest.approx(g("P_inertial") + g("P_aero"), rel=1e-12)
-    assert g("P_total") == pytest.approx(2.252, rel=2e-3) and g("P_total") < g("P_total_upper_bound")
+    assert g("P_total") == pytest.approx(2.239, rel=2e-3) and g("P_total") < g("P_total_upper_bound")
     assert g("P_specific") == pytest.approx(g("P_total") / 0.01, rel=1e-14)
     assert g("P_inertial") > g("P_aero")                        # inertial power dominates (section 3.4)
     assert g("flight_time", "min") == pytest.approx(5e5 * 0.005 / g("P_total") / 60, rel=1e-12)

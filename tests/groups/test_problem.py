@@ -65,14 +65,14 @@ def test_set_inputs_uses_the_units_of_the_table():
 
 def test_solve_problem_is_size_design():
     """The paper's 10 g, AR 4, k 0.2 vehicle through the builder and through size_design (which
-    uses it); its span with the default model (navier-stokes-v2) is the README's 23.06 cm."""
+    uses it); its span with the default model (navier-stokes-v3) is the README's 23.19 cm."""
     prob = solve_problem("sizing", {"mass": np.array([0.01, 0.1]), "aspect_ratio": 4.0, "reduced_frequency": 0.2})
     assert prob.model.sizing.options["num_nodes"] == 2          # from the largest input
     ref = size_design([0.01, 0.1], 4.0, 0.2)
     for key in ("Re", "R", "f", "Phi"):
         np.testing.assert_allclose(np.real(prob.get_val(key, units={"Phi": "deg"}.get(key))), ref[key],
                                    rtol=1e-12, err_msg=key)
-    assert ref["R"][0] == pytest.approx(0.2306, abs=1e-4)
+    assert ref["R"][0] == pytest.approx(0.2319, abs=1e-4)
     assert newton_iterations(prob) == ref["newton_iterations"] <= 6
 
 

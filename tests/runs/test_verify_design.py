@@ -23,8 +23,8 @@ def test_verify_design_on_the_tiny_mesh(tmp_path):
     row = json.loads((rec / "result.json").read_text())
     assert row["surrogate"] == "default" and row["surrogate_label"] == registry.describe("default")
     assert row["level"] == "tiny" and len(row["CL_per_period"]) == 2
-    # sized with the default, navier-stokes-v2 (10 g / AR 4 / k 0.2: Re 827.17, as `make size` prints)
-    assert row["Re"] == pytest.approx(827.17, abs=0.1)
+    # sized with the default, navier-stokes-v3 (10 g / AR 4 / k 0.2: Re 831.86, as `make size` prints)
+    assert row["Re"] == pytest.approx(831.86, abs=0.1)
     # 2<L>_NS/W = <CL>_NS/<CL>_surrogate because the sizing balanced 2<L> = W with the surrogate
     assert row["lift_to_weight_NS"] == pytest.approx(row["CL_NS"] / row["CL_surrogate"], rel=1e-6)
     assert row["lift_to_weight_NS"] == pytest.approx(2 * row["L_NS_N"] / row["weight_N"], rel=1e-6)
