@@ -2,8 +2,9 @@
 
 * the installed library never runs git: run scripts may (``runs/_common.py``), ``src/marsflap`` may not;
 * imports run only downward through the layers
-  physics <- cfd <- surrogate <- components <- groups <- campaign, explore <- api, cli, n2,
+  physics <- cfd <- surrogate <- components <- groups <- problems <- campaign, explore <- api, cli, n2,
   lazy (function-level) imports included, except the known exceptions listed below with their reason;
+* no import circle inside a layer, function-level imports included (issue 21);
 * no module is over MAX_MODULE_LINES lines: a longer one is split by job (issue 21).
 """
 
@@ -19,19 +20,26 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "marsflap"
 #: the layers below.  ``solver`` is the deprecated alias of ``cfd``; the package root only holds
 #: ``__version__``.
 LAYERS = {
-    "__init__": 0, "physics": 0, "_openmdao_compat": 0,
+    "__init__": 0, "physics": 0, "_openmdao_compat": 0, "variables": 0,
     "cfd": 1, "solver": 1,
     "surrogate": 2,
     "components": 3,
     "groups": 4,
-    "campaign": 5, "explore": 5,
-    "api": 6, "cli": 6, "cli_arguments": 6, "cli_bands": 6, "cli_mission": 6, "cli_optimise": 6, "cli_size": 6,
-    "n2": 6, "__main__": 6,
+    "problems": 5,
+    "campaign": 6, "explore": 6,
+    "api": 7, "cli": 7, "cli_arguments": 7, "cli_bands": 7, "cli_mission": 7, "cli_optimise": 7, "cli_size": 7,
+    "n2": 7, "__main__": 7,
 }
 
 #: (importing module, imported module): why it is allowed for now.  Each entry must still occur (a
 #: fixed one fails the test until it is removed here).
 KNOWN_EXCEPTIONS = {
+    ("marsflap.groups.problem", "marsflap.problems"):
+        "deprecated alias of marsflap.problems: runs/ and bench/ scripts import the builder from "
+        "marsflap.groups.problem; remove with the alias when they import marsflap.problems",
+    ("marsflap.groups.hover_vehicle", "marsflap.problems"):
+        "deprecated alias solve_hover_vehicle (a module __getattr__): runs/ fig scripts import it from "
+        "marsflap.groups.hover_vehicle; remove when they import marsflap.problems or marsflap.api",
 }
 
 #: the most lines a module under src/marsflap may have (issue 21, item 4)
@@ -99,6 +107,98 @@ def test_imports_run_only_downward():
     assert not upward, "imports that run up the layers:\n" + "\n".join(upward)
     stale = sorted(set(KNOWN_EXCEPTIONS) - seen)
     assert not stale, f"these exceptions no longer occur, remove them from KNOWN_EXCEPTIONS: {stale}"
+
+
+def _import_graph(modules):
+    """{module: {(line, imported module)}} over ``modules`` ((dotted name, path, package) triples):
+    every import at any depth (function-level included) whose target is one of the modules, resolved
+    to the longest module name it starts with; a package's own ``__init__`` is not an edge of its
+    submodules' imports."""
+    names = {name for name, _, _ in modules}
+    graph = {}
+    for name, path, package in modules:
+        edges = graph.setdefault(name, set())
+        for line, target in _imports(path, package):
+            parts = target.split(".")
+            hit = next((".".join(parts[:i]) for i in range(len(parts), 0, -1) if ".".join(parts[:i]) in names), None)
+            if hit is not None and hit != name and not name.startswith(hit + "."):
+                edges.add((line, hit))
+    return graph
+
+
+def _circles(graph):
+    """Each import circle of ``graph`` (a strongly connected set of two or more modules), as a sorted
+    list of module names; Tarjan's algorithm, iterative."""
+    index, low, on_stack, stack, out, counter = {}, {}, set(), [], [], [0]
+    succ = {n: sorted({t for _, t in edges if t in graph}) for n, edges in graph.items()}
+    for root in sorted(graph):
+        if root in index:
+            continue
+        work = [(root, iter(succ[root]))]
+        index[root] = low[root] = counter[0]
+        counter[0] += 1
+        stack.append(root)
+        on_stack.add(root)
+        while work:
+            node, it = work[-1]
+            nxt = next(it, None)
+            if nxt is not None:
+                if nxt not in index:
+                    index[nxt] = low[nxt] = counter[0]
+                    counter[0] += 1
+                    stack.append(nxt)
+                    on_stack.add(nxt)
+                    work.append((nxt, iter(succ[nxt])))
+                elif nxt in on_stack:
+                    low[node] = min(low[node], index[nxt])
+                continue
+            work.pop()
+            if work:
+                low[work[-1][0]] = min(low[work[-1][0]], low[node])
+            if low[node] == index[node]:
+                scc = []
+                while True:
+                    m = stack.pop()
+                    on_stack.discard(m)
+                    scc.append(m)
+                    if m == node:
+                        break
+                if len(scc) > 1:
+                    out.append(sorted(scc))
+    return out
+
+
+def test_no_import_circle_inside_a_layer():
+    """Issue 21, item 5: imports inside one layer (a package's modules among themselves) form no
+    circle, function-level imports included (a lazy import hides a circle from Python, not from the
+    design: ``hover_vehicle -> problem -> mission_sizing -> mission_scan -> problem`` was one)."""
+    modules = list(_modules())
+    graph = _import_graph(modules)
+    same_layer = {name: {(line, t) for line, t in edges if LAYERS[_layer_key(t)] == LAYERS[_layer_key(name)]}
+                  for name, edges in graph.items()}
+    circles = _circles(same_layer)
+    text = []
+    for scc in circles:
+        members = set(scc)
+        text.append(" -> ".join(scc) + ": " + "; ".join(
+            f"{a} imports {b} (line {line})" for a in scc for line, b in sorted(same_layer[a]) if b in members))
+    assert not circles, "import circles inside a layer:\n" + "\n".join(text)
+
+
+def test_the_circle_check_sees_a_function_level_circle(tmp_path):
+    pkg = tmp_path / "pkg"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    (pkg / "a.py").write_text("from . import b\n")
+    (pkg / "b.py").write_text("def f():\n    from .c import g\n    return g\n")
+    (pkg / "c.py").write_text("import os\n\ndef g():\n    from .a import b\n")
+    (pkg / "d.py").write_text("from .a import b\n")
+    modules = [(f"pkg.{p.stem}" if p.stem != "__init__" else "pkg", p, ("pkg",)) for p in sorted(pkg.glob("*.py"))]
+    graph = _import_graph(modules)
+    assert (2, "pkg.c") in graph["pkg.b"]
+    assert _circles(graph) == [["pkg.a", "pkg.b", "pkg.c"]]
+    (pkg / "c.py").write_text("import os\n")
+    assert _circles(_import_graph(modules)) == []
 
 
 def _too_long(paths, limit=MAX_MODULE_LINES):

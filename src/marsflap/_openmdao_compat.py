@@ -31,7 +31,7 @@ OPENMDAO_CHECKED = "3.45.1"
 #: src/marsflap for these and for every other private name of OpenMDAO's classes)
 PRIVATE_NAMES = ("_iter_count", "_system", "_outputs", "_inputs", "_problem", "_vectors", "_set_design_vars",
                  "_run_solve_nonlinear", "_compute_totals", "_read_only", "_run_case",
-                 "_get_recorder_metadata", "_metadata")
+                 "_get_recorder_metadata", "_metadata", "_problem_meta")
 
 
 # ---- solvers ------------------------------------------------------------------------------------
@@ -64,6 +64,31 @@ def model_vectors(model):
     cannot reach a connected input before the next transfer.  The vectors' own methods (``keys``,
     ``asarray``, ``set_var``, ``set_val``) are public."""
     return model._outputs, model._inputs
+
+
+def check_cache(system):
+    """A dict that lives as long as the set-up of ``system``'s Problem (a new one at each
+    ``Problem.setup``), for what :mod:`marsflap.variables` works out once per set-up: which component
+    checks which value (``system._problem_meta``).
+
+    Why private: a System reaches its Problem's set-up data only through the private
+    ``_problem_meta`` dict (3.45.1), which OpenMDAO rebuilds at every ``setup``."""
+    return system._problem_meta.setdefault("marsflap_variable_checks", {})
+
+
+def input_sources(system):
+    """(component, input name relative to it, absolute name of its source) of every input of every
+    component of the model that ``system`` belongs to, in execution order.
+
+    Why private: a component reaches the model it belongs to only through
+    ``_problem_meta['model_ref']`` (3.45.1); the rest (``system_iter``, ``get_io_metadata``,
+    ``get_source``) is public."""
+    from openmdao.core.component import Component
+    model = system._problem_meta["model_ref"]()
+    for comp in model.system_iter(recurse=True, include_self=True, typ=Component):
+        for rel in comp.get_io_metadata(iotypes="input", return_rel_names=True):
+            abs_name = f"{comp.pathname}.{rel}" if comp.pathname else rel
+            yield comp, rel, model.get_source(abs_name)
 
 
 # ---- drivers ------------------------------------------------------------------------------------

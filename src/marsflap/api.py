@@ -69,7 +69,7 @@ from .explore.sizing import SIZING_OUTPUTS, size_design, validate_design_inputs
 from .groups.hover_sizing import HoverSizing, SizingNewtonSolver
 from .groups.hover_vehicle import HoverVehicle, inertia_report, power_report
 from .groups.mission_sizing import InfeasibleMissionError, MissionBudget, MissionSizing
-from .groups.problem import newton_iterations, solve_problem
+from .problems import newton_iterations, solve_hover_vehicle, solve_problem
 from .physics.atmosphere import USES_ALTITUDE, check_preset
 from .physics.local_mach import LOCAL_MACH_LIMIT_DEFAULT, check_local_mach_limit
 from .physics.power import POWER_MODEL_DEFAULT, POWER_MODELS
@@ -85,7 +85,8 @@ __all__ = [
     # solvers and drivers
     "SizingNewtonSolver", "RecordingDOEDriver", "CasadiIpoptDriver",
     # functions
-    "size_design", "validate_design_inputs", "solve_problem", "newton_iterations", "power_report",
+    "size_design", "validate_design_inputs", "solve_problem", "solve_hover_vehicle", "newton_iterations",
+    "power_report",
     "inertia_report", "check_preset", "check_local_mach_limit",
     # tables and defaults
     "SIZING_OUTPUTS", "USES_ALTITUDE", "LOCAL_MACH_LIMIT_DEFAULT", "POWER_MODEL_DEFAULT", "POWER_MODELS",

@@ -1,4 +1,5 @@
-"""The one problem builder (marsflap.groups.problem): every model key, the inputs' units, the solve
+"""The one problem builder (marsflap.problems; the Problem object itself is made in
+marsflap.groups.subproblem): every model key, the inputs' units, the solve
 helper against size_design, newton_iterations, and that nothing else in the library, the run
 scripts or the benches builds an ``om.Problem`` itself."""
 
@@ -13,8 +14,8 @@ from marsflap.api import size_design
 from marsflap.groups.hover_sizing import HoverSizing, LiftBalanceLoop
 from marsflap.groups.hover_vehicle import HoverVehicle
 from marsflap.groups.mission_sizing import MissionBudget, MissionSizing
-from marsflap.groups.problem import (INPUT_UNITS, MODELS, build_problem, newton_iterations, set_inputs,
-                                     solve_problem)
+from marsflap.problems import (INPUT_UNITS, MODELS, build_problem, newton_iterations, set_inputs,
+                               solve_problem)
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -94,16 +95,29 @@ def test_newton_iterations_is_the_sizing_loops_count_and_needs_a_loop():
 
 
 def test_only_the_builder_constructs_a_problem():
-    """One builder: om.Problem( appears in src/marsflap only in groups/problem.py, and the run
-    scripts and benches build through it too."""
+    """One builder: om.Problem( appears in src/marsflap only in groups/subproblem.py (called by
+    problems.build_problem and the mission's feasibility scan), and the run scripts and benches build
+    through it too."""
     hits = []
     for folder in ("src/marsflap", "runs", "bench"):
         for path in sorted((ROOT / folder).rglob("*.py")):
             rel = path.relative_to(ROOT).as_posix()
-            if rel in ("src/marsflap/groups/problem.py", *PENDING):
+            if rel in ("src/marsflap/groups/subproblem.py", *PENDING):
                 continue
             for node in ast.walk(ast.parse(path.read_text())):
                 if isinstance(node, ast.Call) and (getattr(node.func, "attr", None) == "Problem"
                                                    or getattr(node.func, "id", None) == "Problem"):
                     hits.append(f"{rel}:{node.lineno}")
-    assert not hits, "om.Problem built outside marsflap.groups.problem:\n" + "\n".join(hits)
+    assert not hits, "om.Problem built outside marsflap.groups.subproblem:\n" + "\n".join(hits)
+
+
+def test_the_old_import_paths_still_work():
+    """runs/ and bench/ import the builder from marsflap.groups.problem and solve_hover_vehicle from
+    marsflap.groups.hover_vehicle (deprecated aliases, see tests/test_architecture.py)."""
+    import marsflap.groups.hover_vehicle as hv
+    import marsflap.groups.problem as old
+    import marsflap.problems as new
+    assert old.build_problem is new.build_problem and old.solve_problem is new.solve_problem
+    assert hv.solve_hover_vehicle is new.solve_hover_vehicle
+    with pytest.raises(AttributeError, match="no attribute 'nothing'"):
+        hv.nothing

@@ -93,7 +93,7 @@ def grid_batch(order="interleaved", levels=grid.LEVELS, case_ids=None):
 def designs_from_cases(cases, atmosphere="mars-paper", k_convention="paper"):
     """Size (mass, AR, k) cases with HoverSizing (one vectorised solve) and return the NS designs
     (``marsflap.cfd.design.FlappingDesign`` with the paper's kinematics, SI units)."""
-    from marsflap.groups.problem import solve_problem
+    from marsflap.problems import solve_problem
     prob = solve_problem("sizing", {k: np.array([c[k] for c in cases], float)
                                     for k in ("mass", "aspect_ratio", "reduced_frequency")},
                          atmosphere=atmosphere, k_convention=k_convention)

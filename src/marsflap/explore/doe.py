@@ -113,7 +113,7 @@ def vehicle_problem(num_nodes=1, model="vehicle", atmosphere="mars-paper", domai
                     k_convention="paper", name=None, battery_fraction=0.5, **options):
     """A set-up-ready Problem with the vehicle (``model='vehicle'``: sizing + power + endurance) or the
     sizing alone (``'sizing'``) promoted to the top as subsystem ``vehicle``."""
-    from ..groups.problem import build_problem
+    from ..problems import build_problem
     if model not in ("vehicle", "sizing"):
         raise ValueError(f"model = {model!r} is unknown; allowed: 'vehicle', 'sizing'")
     defaults = {"battery_fraction": np.full(num_nodes, float(battery_fraction))} if model == "vehicle" else None
@@ -195,7 +195,7 @@ def solve_vectorised(cases, model="vehicle", domain_check="raise", extra_inputs=
     the columns are those of :func:`read_doe` (``success`` all True: one failing design fails the
     whole vectorised solve, unlike the DOE).  ``extra_inputs``: {promoted input: value in SI units}
     set after the cases (e.g. ``{'mach_max': 0.04}``)."""
-    from ..groups.problem import set_inputs
+    from ..problems import set_inputs
     _check_cases(cases)
     n = len(cases)
     prob = vehicle_problem(n, model=model, domain_check=domain_check, **problem_options)

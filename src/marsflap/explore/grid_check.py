@@ -9,7 +9,7 @@ import time
 
 import numpy as np
 
-from ..groups.problem import set_inputs
+from ..problems import set_inputs
 from .design_limits import (PHI_MAX_DEG_DEFAULT, RE_MAX_DEFAULT, _check_max_local_mach, _check_span_frequency,
                             training_domain)
 from .doe import vehicle_problem

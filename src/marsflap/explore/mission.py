@@ -25,7 +25,7 @@ BUDGET_ROWS = {"payload": ("m_payload", "payload"), "avionics": ("m_avionics", "
 
 def mission_problem(num_nodes=1, **options):
     """A Problem (not set up) with one MissionSizing promoted to the top (options to MissionSizing)."""
-    from ..groups.problem import build_problem
+    from ..problems import build_problem
     return build_problem("mission", num_nodes, **options)
 
 
@@ -33,7 +33,7 @@ def set_mission(prob, payload, flight_time, aspect_ratio=_D["aspect_ratio"],
                 reduced_frequency=_D["reduced_frequency"], eta=_D["eta"], **inputs):
     """Set the mission inputs (payload kg, flight time s; ``eta`` sets eta_flap and eta_pitch; other
     ``inputs`` by promoted name in the units of MISSION_INPUTS)."""
-    from ..groups.problem import set_inputs
+    from ..problems import set_inputs
     set_inputs(prob, {"m_payload": payload, "flight_time_required": flight_time, "aspect_ratio": aspect_ratio,
                       "reduced_frequency": reduced_frequency, "eta_flap": eta, "eta_pitch": eta, **inputs})
 
@@ -119,8 +119,8 @@ def gross_mass_grid(payload, flight_time, aspect_ratios, reduced_frequencies, et
     prob = mission_problem(n, actuator=actuator, **(options or {}))
     prob.setup()
     set_mission(prob, payload, flight_time, AR.ravel(), K.ravel(), eta, **inputs)
-    from ..groups.mission_sizing import MISSION_INPUTS
-    from ..groups.problem import set_inputs
+    from ..groups.mission_budget import MISSION_INPUTS
+    from ..problems import set_inputs
     prob.final_setup()
     values = {}
     for name, units in MISSION_INPUTS.items():

@@ -56,7 +56,7 @@ def design_loads(aspect_ratios, reduced_frequencies, eta, masses, mach_max=0.1, 
     ``aspect_ratios``, ``reduced_frequencies``, ``eta`` (elastic fraction of both axes), ``mach_max``:
     broadcast to (D,); ``masses``: (P,) kg.  Returns {name: array (D, P)} for :data:`LOAD_OUTPUTS` (SI),
     ``mass`` and ``out_of_domain`` (bool: outside the surrogates' training domain)."""
-    from ..groups.problem import build_problem, set_inputs
+    from ..problems import build_problem, set_inputs
     AR, K, E, M = (np.atleast_1d(np.asarray(a, float)) for a in
                    np.broadcast_arrays(aspect_ratios, reduced_frequencies, eta, mach_max))
     masses = np.atleast_1d(np.asarray(masses, float))

@@ -1,5 +1,5 @@
 """Size one or many designs without writing a Problem: :func:`size_design` builds the sizing loop
-(or the whole vehicle) with ``groups.problem.solve_problem``, runs it and returns numpy arrays;
+(or the whole vehicle) with ``problems.solve_problem``, runs it and returns numpy arrays;
 :func:`validate_design_inputs` checks a design before any Problem is built.  ``marsflap size`` and
 the run scripts call them; problem scripts import them from :mod:`marsflap.api`.
 """
@@ -9,7 +9,7 @@ import math
 import numpy as np
 
 from ..groups.hover_vehicle import inertia_report, power_report
-from ..groups.problem import newton_iterations, solve_problem
+from ..problems import newton_iterations, solve_problem
 from ..physics.atmosphere import USES_ALTITUDE, check_preset
 from ..physics.local_mach import LOCAL_MACH_LIMIT_DEFAULT, check_local_mach_limit
 from ..physics.power import POWER_MODEL_DEFAULT, POWER_MODELS

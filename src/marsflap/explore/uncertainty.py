@@ -213,7 +213,7 @@ def mission_band_ends(prob, outputs, errors):
     Returns {key: {'low', 'high', 'ends': {q: [y(-), y(+)]}}} in the units of ``outputs``."""
     import openmdao.api as om
     from ..groups.mission_sizing import MissionSizing
-    from ..groups.problem import build_problem, set_inputs
+    from ..problems import build_problem, set_inputs
     sub = next(prob.model.system_iter(recurse=True, typ=MissionSizing))
     opts = {k: sub.options[k] for k in ("atmosphere", "k_convention", "surrogate", "domain_check", "maxiter",
                                         "actuator", "pitch_actuated", "wing_mass_model", "samples_per_period",

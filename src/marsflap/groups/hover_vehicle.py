@@ -211,12 +211,11 @@ def inertia_report(prob, prefix=""):
              "rigid_body_over_paper": float(r / p)} for p, r in zip(out["paper"], out["rigid-body"])]
 
 
-def solve_hover_vehicle(mass, aspect_ratio, reduced_frequency, battery_fraction=0.5, **options):
-    """Build, set up and run a Problem holding one :class:`HoverVehicle` promoted to the top, over the
-    broadcast designs (mass in kg).  ``options`` go to HoverVehicle.  Returns the run Problem."""
-    mass, aspect_ratio, reduced_frequency, battery_fraction = (
-        np.atleast_1d(a).astype(float) for a in
-        np.broadcast_arrays(mass, aspect_ratio, reduced_frequency, battery_fraction))
-    from .problem import solve_problem       # problem.py builds every marsflap model, this one included
-    return solve_problem("vehicle", dict(mass=mass, aspect_ratio=aspect_ratio, reduced_frequency=reduced_frequency,
-                                         battery_fraction=battery_fraction), len(mass), **options)
+def __getattr__(name):
+    """``solve_hover_vehicle``, a deprecated alias of :func:`marsflap.problems.solve_hover_vehicle`
+    (building and solving problems lives above the groups) that ``runs/`` scripts still import from
+    here; it goes when none does."""
+    if name == "solve_hover_vehicle":
+        from ..problems import solve_hover_vehicle
+        return solve_hover_vehicle
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

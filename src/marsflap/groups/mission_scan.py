@@ -2,17 +2,20 @@
 outer Newton (its ``guess_nonlinear``) and of the mission studies in :mod:`marsflap.explore.mission`.
 
 The mass spiral of a mission is the open loop m -> m_required(m) of
-:class:`~marsflap.groups.mission_sizing.MissionBudget`; a closed design is a fixed point
+:class:`~marsflap.groups.mission_budget.MissionBudget`; a closed design is a fixed point
 m_required(m) = m.  Near the fixed masses (payload + avionics) m_required > m; the wing, structure,
 actuator and battery fractions then decide whether the budget closes: if their sum stays below one
 long enough there is a (lighter, stable) fixed point, else none.  :func:`find_fixed_point` scans the
 open loop over log-spaced masses (one vectorised HoverVehicle run), returns the lighter fixed point as
-the outer Newton's start, or raises :class:`~marsflap.groups.mission_sizing.InfeasibleMissionError`
+the outer Newton's start, or raises :class:`~marsflap.groups.mission_budget.InfeasibleMissionError`
 naming the binding limit.
 """
 
 import numpy as np
 import openmdao.api as om
+
+from .mission_budget import InfeasibleMissionError, MissionBudget, check_mission_inputs
+from .subproblem import new_problem, set_inputs
 
 _BUDGET_PROBLEMS = {}
 
@@ -21,12 +24,11 @@ SPIRAL_OUTPUTS = ("mass_required", "m_wings", "m_actuators", "m_structure", "m_b
 
 
 def _budget_problem(options, n):
-    from .problem import build_problem
     key = (tuple(sorted(options.items())), n)
     if key not in _BUDGET_PROBLEMS:
         if len(_BUDGET_PROBLEMS) > 8:
             _BUDGET_PROBLEMS.clear()
-        prob = build_problem("budget", n, domain_check="ignore", **options)
+        prob = new_problem(MissionBudget(num_nodes=n, domain_check="ignore", **options), "budget")
         prob.setup()
         _BUDGET_PROBLEMS[key] = prob
     return _BUDGET_PROBLEMS[key]
@@ -36,11 +38,10 @@ def mass_spiral(values, options, masses):
     """Evaluate the open-loop budget of N missions at P masses each.
 
     ``values``: {promoted input: array (N,)} in the units of
-    :data:`~marsflap.groups.mission_sizing.MISSION_INPUTS` (plus ``wing_mass_fraction`` or
+    :data:`~marsflap.groups.mission_budget.MISSION_INPUTS` (plus ``wing_mass_fraction`` or
     ``wing_areal_density``); ``options``: MissionBudget options; ``masses``: array (N, P) in kg.
     Returns {name: array (N, P)} for ``mass`` and :data:`SPIRAL_OUTPUTS` (kg) and ``out_of_domain``
     (bool: outside the surrogates' training domain)."""
-    from .problem import set_inputs
     masses = np.atleast_2d(np.asarray(masses, float))
     N, P = masses.shape
     prob = _budget_problem(options, N * P)
@@ -130,9 +131,8 @@ def find_fixed_point(values, options, n_points=25, max_mass=5.0, raise_errors=Tr
     """Lighter fixed point of the mass spiral of each mission (kg, array (N,)), from a scan of the
     open loop over ``n_points`` log-spaced masses from 1.02 (payload + avionics) to ``max_mass``.
 
-    Raises :class:`~marsflap.groups.mission_sizing.InfeasibleMissionError` naming the binding limit
+    Raises :class:`~marsflap.groups.mission_budget.InfeasibleMissionError` naming the binding limit
     (or, with ``raise_errors=False``, returns NaN there and the messages as a second value)."""
-    from .mission_sizing import InfeasibleMissionError, check_mission_inputs
     values = {k: np.atleast_1d(np.asarray(v, float)) for k, v in values.items()}
     check_mission_inputs(values, error=om.AnalysisError)
     N = max(len(v) for v in values.values())

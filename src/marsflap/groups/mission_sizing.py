@@ -1,133 +1,19 @@
-"""Size a vehicle for a mission: the lightest gross mass that carries a payload for a flight time.
-
-Data flow (vectorised over ``num_nodes`` missions)::
-
-    mass -> HoverVehicle (inner Newton loop on Re: eq. 1, 8-21) -> WingMass, ActuatorLoads -> ActuatorMass,
-    BatterySizing, StructureMass -> MassBudget -> GrossMassBalance (state mass)      ]_outer Newton
-
-:class:`MissionBudget` is the open loop (``mass`` an input, ``mass_required`` and ``mass_closure`` out):
-the mass spiral m -> m_required(m).  :class:`MissionSizing` closes it with an outer Newton solver on the
-gross mass (``GrossMassBalance``), the HoverVehicle's Newton loop nested inside.  Before each outer
-solve a vectorised scan of the open loop over masses (:func:`marsflap.groups.mission_scan.find_fixed_point`)
-finds the lighter fixed point for the initial guess, or raises :class:`InfeasibleMissionError`
-naming the binding limit when the spiral has none.
+"""Size a vehicle for a mission: :class:`MissionSizing` closes the open-loop budget
+(:class:`~marsflap.groups.mission_budget.MissionBudget`) with an outer Newton solver on the gross
+mass, the HoverVehicle's Newton loop nested inside.  Before each outer solve a vectorised scan of the
+open loop over masses (:func:`marsflap.groups.mission_scan.find_fixed_point`) finds the lighter fixed
+point for the initial guess, or raises :class:`InfeasibleMissionError` naming the binding limit when
+the spiral has none.
 """
 
 import numpy as np
 import openmdao.api as om
 
-from ..components.actuator_loads import ActuatorLoads
-from ..components.actuator_mass import ActuatorMass
-from ..components.battery_sizing import BatterySizing
 from ..components.gross_mass_balance import GrossMassBalance
-from ..components.mass_budget import MassBudget
-from ..components.structure_mass import StructureMass
-from ..components.wing_mass import WING_MASS_MODELS, WingMass
-from ..physics import inertial_power as ip
-from ..physics import waveforms
-from ..physics.mass_budget import ACTUATOR_CLASSES, actuator_class
-from ..physics.power import POWER_MODELS
-from .hover_sizing import NamedFailureNewtonSolver, declare_sizing_options
-from .hover_vehicle import HoverVehicle
-
-#: mission inputs read by the feasibility scan: promoted name -> units
-MISSION_INPUTS = {
-    "m_payload": "kg", "flight_time_required": "s", "aspect_ratio": None, "reduced_frequency": None,
-    "mach_max": None, "eta_flap": None, "eta_pitch": None, "specific_power": "W/kg",
-    "torque_density": "N*m/kg", "efficiency": None, "specific_energy": "J/kg", "depth_of_discharge": None,
-    "structure_fraction": None, "m_avionics": "kg", "P_avionics": "W",
-}
-
-
-#: allowed ranges of the mission inputs: name -> (low, high, low inclusive, high inclusive)
-MISSION_RANGES = {
-    "m_payload": (0.0, None, True, True), "m_avionics": (0.0, None, True, True),
-    "flight_time_required": (0.0, None, False, True), "eta_flap": (0.0, 1.0, True, True),
-    "eta_pitch": (0.0, 1.0, True, True), "specific_power": (0.0, None, False, True),
-    "torque_density": (0.0, None, False, True), "efficiency": (0.0, 1.0, False, True),
-    "specific_energy": (0.0, None, False, True), "depth_of_discharge": (0.0, 1.0, False, True),
-    "structure_fraction": (0.0, 1.0, True, False), "P_avionics": (0.0, None, True, True),
-}
-
-
-def check_mission_inputs(values, error=ValueError):
-    """Raise ``error`` naming the first mission input outside its range (before any scan or solve)."""
-    from ..physics.validation import check_range
-    for name, (lo, hi, lo_inc, hi_inc) in MISSION_RANGES.items():
-        if name in values:
-            check_range(name, values[name], lo, hi, lo_inc, hi_inc, error=error, units=MISSION_INPUTS.get(name) or "")
-
-
-class InfeasibleMissionError(om.AnalysisError):
-    """The mass spiral of a mission has no fixed point; the message names the binding limit."""
-
-
-def declare_mission_options(options):
-    """Options MissionBudget and MissionSizing share (and pass to HoverVehicle)."""
-    declare_sizing_options(options)
-    options.declare("actuator", default="bldc-gearbox", values=tuple(ACTUATOR_CLASSES),
-                    desc="actuator class (defaults of specific_power, torque_density, efficiency)")
-    options.declare("pitch_actuated", default=True, types=bool, desc="the pitch axis has its own actuator")
-    options.declare("wing_mass_model", default="fraction", values=WING_MASS_MODELS, desc="wing mass model")
-    options.declare("samples_per_period", default=ip.SAMPLES_PER_PERIOD, types=int,
-                    desc="time samples per period of the power means and load histories")
-    options.declare("power_model", default=None, values=POWER_MODELS, allow_none=True,
-                    desc="HoverVehicle's power model ('eq16-18' or 'upper-bound'); None: its default")
-
-
-class MissionBudget(om.Group):
-    """The open-loop mass budget of a vehicle sized (by HoverVehicle) for the input ``mass``.
-
-    Promoted inputs: ``mass``, ``m_payload``, ``flight_time_required``, ``aspect_ratio``,
-    ``reduced_frequency``, ``mach_max``, ``eta_flap``, ``eta_pitch`` (elastic fractions, 0 rigid,
-    1 flexible), ``specific_power``, ``torque_density``, ``efficiency`` (defaults of the actuator class),
-    ``specific_energy`` (500 kJ/kg), ``depth_of_discharge``, ``structure_fraction``, ``m_avionics``,
-    ``P_avionics``, ``wing_mass_fraction``.  Outputs: every output of HoverVehicle, ``m_wings``,
-    ``m_actuators``, ``m_structure``, ``m_battery``, ``mass_required``, ``mass_closure``, the actuator loads
-    (``M_peak_*``, ``P_peak_*``, ``P_shaft``, ``P_recovered``), ``P_electric``, ``battery_energy``.
-    HoverVehicle is built with ``endurance=False``: its own ``flight_time``/``payload``/``battery_mass`` at
-    a ``battery_fraction`` would contradict the mission budget, so they do not exist here; the battery is
-    ``m_battery`` of BatterySizing (required flight time, eq. 21 inverted).  ``pitch_actuated=False``:
-    passive pitch, its power delivered by the flap actuator (see
-    :class:`~marsflap.components.actuator_mass.ActuatorMass`).
-    """
-
-    def initialize(self):
-        declare_mission_options(self.options)
-
-    def _vehicle_options(self):
-        o = self.options
-        return dict(num_nodes=o["num_nodes"], atmosphere=o["atmosphere"], k_convention=o["k_convention"],
-                    surrogate=o["surrogate"], domain_check=o["domain_check"], maxiter=o["maxiter"],
-                    samples_per_period=o["samples_per_period"], power_model=o["power_model"], endurance=False)
-
-    def setup(self):
-        o = self.options
-        n = o["num_nodes"]
-        cls = actuator_class(o["actuator"])
-        self.add_subsystem("vehicle", HoverVehicle(**self._vehicle_options()), promotes=["*"])
-        if o["wing_mass_model"] == "areal":
-            self.add_subsystem("wing_mass", WingMass(num_nodes=n, model="areal"),
-                               promotes_inputs=["mass", "S", "wing_areal_density"],
-                               promotes_outputs=["m_wings", ("wing_mass_fraction_areal", "wing_mass_fraction")])
-        else:
-            self.add_subsystem("wing_mass", WingMass(num_nodes=n), promotes=["*"])
-        self.add_subsystem("actuator_loads",
-                           ActuatorLoads(num_nodes=n, samples_per_period=o["samples_per_period"],
-                                         kappa=waveforms.KAPPA_DEFAULT, delta=waveforms.DELTA_DEFAULT,
-                                         pitch_amplitude=waveforms.PITCH_AMPLITUDE_DEFAULT),
-                           promotes=["*"])
-        self.add_subsystem("actuator_mass", ActuatorMass(num_nodes=n, actuator=o["actuator"],
-                                                         pitch_actuated=o["pitch_actuated"]),
-                           promotes=["*"])
-        self.add_subsystem("battery", BatterySizing(num_nodes=n), promotes=["*"])
-        self.add_subsystem("structure", StructureMass(num_nodes=n), promotes=["*"])
-        self.add_subsystem("budget", MassBudget(num_nodes=n), promotes=["*"])
-        v = np.ones(n)
-        self.set_input_defaults("efficiency", cls["efficiency"] * v)
-        self.set_input_defaults("specific_power", cls["specific_power"] * v, units="W/kg")
-        self.set_input_defaults("torque_density", cls["torque_density"] * v, units="N*m/kg")
-        self.set_input_defaults("mass", 0.02 * v, units="kg")
+from .hover_sizing import NamedFailureNewtonSolver
+from .mission_budget import (MISSION_INPUTS, InfeasibleMissionError, MissionBudget,  # noqa: F401 (importers)
+                             check_mission_inputs, declare_mission_options)
+from .mission_scan import find_fixed_point
 
 
 class MissionNewtonSolver(NamedFailureNewtonSolver):
@@ -202,9 +88,7 @@ class MissionSizing(MissionBudget):
                                               "power_model")}
 
     def guess_nonlinear(self, inputs, outputs, residuals):
-        from .mission_scan import find_fixed_point
-        vals = self.mission_inputs()
-        check_mission_inputs(vals, error=om.AnalysisError)
+        vals = self.mission_inputs()           # find_fixed_point checks them (check_mission_inputs)
         key = tuple((k, v.tobytes()) for k, v in sorted(vals.items()))
         if key not in self._scan_cache:
             if len(self._scan_cache) > 64:
