@@ -10,7 +10,7 @@ import re
 _MASS_UNITS = {"mg": 1e-6, "g": 1e-3, "kg": 1.0}
 
 
-def _parse_quantity(text, what, units, examples):
+def _parse_quantity(text, what, units, examples, positive=True):
     """'<number><unit>' -> value in SI (the units' factors); errors name the quantity, the value and the
     units allowed.  A number without a unit is refused (``--mass 10`` could mean 10 g or 10 kg), the
     hint naming ``examples`` (two of the units)."""
@@ -29,14 +29,15 @@ def _parse_quantity(text, what, units, examples):
         x = float(value) * units[unit]
     except ValueError:
         raise argparse.ArgumentTypeError(f"{what} {text!r} is not a number") from None
-    if not math.isfinite(x) or x <= 0:
-        raise argparse.ArgumentTypeError(f"{what} = {text} must be a positive finite value")
+    if not math.isfinite(x) or (positive and x <= 0):
+        raise argparse.ArgumentTypeError(f"{what} = {text} must be a {'positive ' if positive else ''}finite value")
     return x
 
 
 def parse_mass(text):
-    """'10g', '0.5 kg', '250mg' -> kg (a unit is required)."""
-    return _parse_quantity(text, "mass", _MASS_UNITS, ("g", "kg"))
+    """'10g', '0.5 kg', '250mg' -> kg (a unit is required).  Its range is not checked here: the model
+    checks each mass once, where it enters (the variable table's range)."""
+    return _parse_quantity(text, "mass", _MASS_UNITS, ("g", "kg"), positive=False)
 
 
 _TIME_UNITS = {"s": 1.0, "min": 60.0, "h": 3600.0}

@@ -4,16 +4,12 @@ record as JSON (keys :data:`SIZE_KEYS`) or as a table with the bands (:func:`for
 import json
 
 from .cli_bands import band_footer, band_text
+from .variables import report_keys
 
 
-#: JSON keys of ``marsflap size --json``: key -> (sizing output, units)
-SIZE_KEYS = {
-    "Re": ("Re", None), "CL": ("CL", None), "CL_std": ("CL_std", None),
-    "R_m": ("R", "m"), "c_m": ("c", "m"), "c_root_m": ("c_root", "m"), "S_m2": ("S", "m**2"),
-    "f_Hz": ("f", "Hz"), "Phi_deg": ("Phi", "deg"), "U_ref_m_s": ("U_ref", "m/s"),
-    "U_tip_m_s": ("U_tip", "m/s"), "k_actual": ("k_actual", None), "lift_per_wing_N": ("lift", "N"),
-    "rho_kg_m3": ("rho", "kg/m**3"), "mu_Pa_s": ("mu", "Pa*s"), "g_m_s2": ("g", "m/s**2"),
-}
+#: JSON keys of ``marsflap size --json``: key -> (sizing output, units), from the variable table
+SIZE_KEYS = report_keys(("Re", "CL", "CL_std", "R", "c", "c_root", "S", "f", "Phi", "U_ref", "U_tip", "k_actual",
+                         "lift", "rho", "mu", "g"))
 
 
 def size_key_value(res, name, unit):

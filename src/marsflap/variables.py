@@ -33,14 +33,25 @@ from ._openmdao_compat import check_cache, input_sources
 from .physics.mass_budget import (AVIONICS_MASS_DEFAULT, AVIONICS_POWER_DEFAULT, DEPTH_OF_DISCHARGE_DEFAULT,
                                   STRUCTURE_FRACTION_DEFAULT, WING_AREAL_DENSITY_DEFAULT)
 from .physics.power import BATTERY_SPECIFIC_ENERGY_DEFAULT, EFFICIENCY_DEFAULT, WING_MASS_FRACTION_DEFAULT
-from .physics.validation import check_range
+from .physics.validation import INCLUSIVE_BOUND_RTOL, check_range
 
 _SAME = object()
 
 
 class InputRangeError(om.AnalysisError, ValueError):
     """A value outside its variable's allowed range (or not finite); the message names the
-    variable, the value, the node and the allowed range."""
+    variable, the value, the node and the allowed range.
+
+    ``str()`` is that message alone: OpenMDAO prefixes an error raised in a component's ``compute``
+    with the component's path (in ``args[0]``, kept there), which names model internals, not what
+    the user gave."""
+
+    def __init__(self, message):
+        super().__init__(message)
+        self.message = message
+
+    def __str__(self):
+        return self.message
 
 
 @dataclass(frozen=True)
@@ -66,6 +77,16 @@ class Variable:
     @property
     def has_range(self):
         return self.low is not None or self.high is not None
+
+    def contains(self, value):
+        """Boolean array: where ``value`` is finite and inside the range (what :meth:`check` accepts)."""
+        v = np.real(np.atleast_1d(np.asarray(value)))
+        ok = np.isfinite(v)
+        if self.low is not None:
+            ok &= (v >= self.low - INCLUSIVE_BOUND_RTOL * abs(self.low)) if self.low_inclusive else (v > self.low)
+        if self.high is not None:
+            ok &= (v <= self.high + INCLUSIVE_BOUND_RTOL * abs(self.high)) if self.high_inclusive else (v < self.high)
+        return ok
 
     def check(self, value, error=InputRangeError):
         """Raise ``error`` unless every entry of ``value`` (in :attr:`units`) is finite and in range."""
@@ -135,7 +156,7 @@ VARIABLES = {v.name: v for v in (
     _v("U_ref", "m/s", "reference speed at R2 (eq. 9)", key="U_ref_m_s"),
     _v("U_tip", "m/s", "peak wing-tip speed (eq. 8)", key="U_tip_m_s"),
     _v("k_actual", None, "reduced frequency pi f c / U_ref of the sized design", key="k_actual"),
-    _v("lift", "N", "cycle-mean lift of one wing", key="lift_per_wing_N"),
+    _v("lift", "N", "cycle-mean lift of one wing at <CL> x CL_factor", key="lift_per_wing_N"),
     _v("rho", "kg/m**3", "air density", key="rho_kg_m3"),
     _v("mu", "Pa*s", "dynamic viscosity", key="mu_Pa_s"),
     _v("a", "m/s", "speed of sound"),
@@ -241,5 +262,5 @@ def _own_checks(comp):
         cache["owners"] = owners
     if comp.pathname not in cache:
         own = set(cache["owners"].values())
-        cache[comp.pathname] = tuple(n for n in comp.checked_inputs if (comp.pathname, n) in own)
+        cache[comp.pathname] = tuple(n for n in getattr(comp, "checked_inputs", ()) if (comp.pathname, n) in own)
     return cache[comp.pathname]

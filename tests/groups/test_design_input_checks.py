@@ -7,7 +7,7 @@ import openmdao.api as om
 import pytest
 
 from marsflap.api import HoverSizing, HoverVehicle, size_design
-from marsflap.physics.validation import DESIGN_RANGES
+from marsflap.variables import VARIABLES
 
 
 def _run(cls, **values):
@@ -35,7 +35,7 @@ def test_problem_script_names_the_bad_input(cls, values, message):
 
 
 def test_the_ends_of_the_mass_range_size():
-    lo, hi = DESIGN_RANGES["mass"][:2]
+    lo, hi = VARIABLES["mass"].low, VARIABLES["mass"].high
     prob = _run(HoverSizing, mass=[lo, hi])
     np.testing.assert_allclose(2.0 * prob.get_val("lift") / (prob.get_val("mass") * prob.get_val("g")), 1.0,
                                atol=1e-9)
@@ -59,3 +59,72 @@ def test_size_design_altitude_default_and_given():
     high = size_design(0.01, atmosphere="earth-isa", altitude=3000.0, domain_check="ignore")
     assert sea["rho"][0] == pytest.approx(1.225, rel=1e-6)            # ISA sea level
     assert high["rho"][0] == pytest.approx(0.9091, rel=1e-3)          # ISA 3000 m (ISO 2533)
+
+
+def _checkers(monkeypatch):
+    """{variable: set of the classes of the components that checked its range} while the fixture
+    is active (every range check of a table variable goes through marsflap.variables), and every
+    direct ``check_range`` call on a variable of the table by any marsflap module."""
+    import sys
+
+    import marsflap.variables as variables
+    seen = {}
+    own = variables._own_checks
+
+    def spy_own(comp):
+        names = own(comp)
+        for name in names:
+            seen.setdefault(name, set()).add(type(comp).__name__)
+        return names
+    monkeypatch.setattr(variables, "_own_checks", spy_own)
+    for mod in [m for n, m in sys.modules.items() if n.startswith("marsflap.") and m is not None]:
+        original = getattr(mod, "check_range", None)
+        if original is None or mod.__name__ in ("marsflap.variables", "marsflap.physics.validation"):
+            continue
+
+        def spy_range(name, *args, _original=original, _module=mod.__name__, **kwargs):
+            if name in VARIABLES:
+                seen.setdefault(name, set()).add(_module)
+            return _original(name, *args, **kwargs)
+        monkeypatch.setattr(mod, "check_range", spy_range)
+    return seen
+
+
+def test_the_mass_range_is_checked_once_where_it_enters(monkeypatch, capsys):
+    """Issue 21: one `marsflap size` checked the mass range 4 times (the argument parser, size_design,
+    LiftWeightBalance, BatteryEndurance; FlappingPower too).  Now LiftWeightBalance, where the mass
+    enters the sizing, is the one place, through the CLI and the API alike, and each other range of a
+    design input has one checker as well."""
+    from marsflap.cli import main
+    seen = _checkers(monkeypatch)
+    assert main(["size", "--mass", "10g", "--json"]) == 0
+    capsys.readouterr()
+    assert seen["mass"] == {"LiftWeightBalance"}
+    for name in ("aspect_ratio", "reduced_frequency", "mach_max", "battery_fraction", "specific_energy",
+                 "efficiency", "wing_mass_fraction"):
+        assert len(seen[name]) == 1, (name, seen[name])
+    seen.clear()
+    size_design([0.01, 0.2], 3.0, 0.4, power=True, domain_check="ignore")
+    assert seen["mass"] == {"LiftWeightBalance"}
+
+
+def test_a_bad_mass_is_one_clear_error(monkeypatch):
+    from marsflap.variables import InputRangeError
+    seen = _checkers(monkeypatch)
+    with pytest.raises(InputRangeError) as info:
+        size_design([0.01, 2000.0], power=True, domain_check="ignore")
+    assert str(info.value) == "mass = 2000 kg (node 1) is outside the allowed range [1e-06, 1000] kg"
+    assert isinstance(info.value, ValueError) and isinstance(info.value, om.AnalysisError)
+    assert seen["mass"] == {"LiftWeightBalance"}
+
+
+def test_a_component_used_alone_still_checks_its_inputs():
+    """The once-rule is per model: FlappingPower and BatteryEndurance skip the mass in a vehicle model
+    (LiftWeightBalance checks it), but each checks it when it is the first to read it."""
+    from marsflap.components.battery_endurance import BatteryEndurance
+    prob = om.Problem(reports=False)
+    prob.model.add_subsystem("e", BatteryEndurance(num_nodes=1), promotes=["*"])
+    prob.setup()
+    prob.set_val("mass", 2000.0)
+    with pytest.raises(om.AnalysisError, match=r"^mass = 2000 kg \(node 0\) is outside the allowed range"):
+        prob.run_model()

@@ -6,6 +6,7 @@ import openmdao.api as om
 from ..physics import inertial_power as ip
 from ..physics.mass_budget import AXES, actuator_loads, waveform_factors
 from ..physics.validation import check_range
+from ..variables import VARIABLES, add_input, check_entering
 from .waveform_options import declare_waveform_options
 
 _INPUTS = {
@@ -18,10 +19,8 @@ _INPUTS = {
     "P_inertial_pitch_wing": ("W", 0.001, "mean positive inertial pitch power of one wing (eq. 15-17)"),
     "P_aero_flap_wing": ("W", 0.01, "mean positive aerodynamic flap power of one wing"),
     "P_aero_pitch_wing": ("W", 0.001, "mean positive aerodynamic pitch power of one wing"),
-    "eta_flap": (None, 0.0, "fraction of the inertial flap torque carried by an elastic element "
-                            "(0 rigid, 1 the paper's idealised flexible wing)"),
-    "eta_pitch": (None, 0.0, "fraction of the inertial pitch torque carried by an elastic element "
-                             "(0 rigid, 1 the paper's idealised flexible wing)"),
+    "eta_flap": (None, None, "(the variable table's)"),
+    "eta_pitch": (None, None, "(the variable table's)"),
 }
 #: argument names of physics.mass_budget.actuator_loads for each input
 _ARG = {"P_inertial_flap_wing": "P_inertial_flap", "P_inertial_pitch_wing": "P_inertial_pitch",
@@ -42,6 +41,9 @@ class ActuatorLoads(om.ExplicitComponent):
     vehicle's total shaft power ``P_shaft`` (both wings, both axes) and ``P_recovered``.
     """
 
+    #: table inputs whose range this component checks where the value enters the model
+    checked_inputs = ("eta_flap", "eta_pitch")
+
     def initialize(self):
         self.options.declare("num_nodes", default=1, types=int, lower=1, desc="number of designs")
         declare_waveform_options(self.options)
@@ -53,7 +55,10 @@ class ActuatorLoads(om.ExplicitComponent):
         o = self.options
         self._factors = waveform_factors(o["kappa"], o["delta"], o["pitch_amplitude"], o["samples_per_period"])
         for name, (units, val, desc) in _INPUTS.items():
-            self.add_input(name, val=val * np.ones(n), units=units, desc=desc)
+            if name in VARIABLES:                 # units and description from the variable table
+                add_input(self, name, n, val)
+            else:
+                self.add_input(name, val=val * np.ones(n), units=units, desc=desc)
         for base, (units, desc) in _OUT.items():
             for axis in AXES:
                 self.add_output(f"{base}_{axis}", val=np.ones(n), units=units, desc=f"{desc}, {axis} axis")
@@ -81,8 +86,7 @@ class ActuatorLoads(om.ExplicitComponent):
             check_range(name, inputs[name], 0.0, None, low_inclusive=False, error=err, units=_INPUTS[name][0])
         for name in ("P_inertial_flap_wing", "P_inertial_pitch_wing", "P_aero_flap_wing", "P_aero_pitch_wing"):
             check_range(name, inputs[name], 0.0, None, error=err, units="W")
-        for name in ("eta_flap", "eta_pitch"):
-            check_range(name, inputs[name], 0.0, 1.0, error=err)
+        check_entering(self, inputs)
 
     def compute(self, inputs, outputs):
         self._check(inputs)

@@ -5,6 +5,7 @@ import openmdao.api as om
 
 from ..physics.mass_budget import ACTUATOR_CLASSES, AXES, N_WINGS, actuator_class, actuator_mass, vehicle_actuator_mass
 from ..physics.validation import check_range
+from ..variables import add_input, check_entering
 
 
 class ActuatorMass(om.ExplicitComponent):
@@ -24,6 +25,9 @@ class ActuatorMass(om.ExplicitComponent):
     source or the statement that it is not sourced).  ``power_limited_*`` says which requirement governs
     (1: power, 0: torque); the partials are those of the governing branch.
     """
+
+    #: table inputs whose range this component checks where the value enters the model
+    checked_inputs = ("specific_power", "torque_density")
 
     def initialize(self):
         self.options.declare("num_nodes", default=1, types=int, lower=1, desc="number of designs")
@@ -48,10 +52,8 @@ class ActuatorMass(om.ExplicitComponent):
         if not self.options["pitch_actuated"]:
             self.add_input("P_peak_pitch", val=v, units="W",
                            desc="peak pitch power of one wing, delivered by the flap actuator (passive pitch)")
-        self.add_input("specific_power", val=cls["specific_power"] * v, units="W/kg",
-                       desc=f"actuator peak specific power ({cls['label']})")
-        self.add_input("torque_density", val=cls["torque_density"] * v, units="N*m/kg",
-                       desc=f"actuator torque per mass at the wing root ({cls['label']})")
+        for name in ("specific_power", "torque_density"):     # the actuator class's values
+            add_input(self, name, n, cls[name], desc_suffix=cls["label"])
         self.add_output("m_actuators", val=4e-3 * v, units="kg", desc="mass of all actuators (both wings)")
 
     def setup_partials(self):
@@ -66,9 +68,7 @@ class ActuatorMass(om.ExplicitComponent):
 
     def _all(self, inputs):
         err = om.AnalysisError
-        check_range("specific_power", inputs["specific_power"], 0.0, None, low_inclusive=False, error=err, units="W/kg")
-        check_range("torque_density", inputs["torque_density"], 0.0, None, low_inclusive=False, error=err,
-                    units="N*m/kg")
+        check_entering(self, inputs)
         res = {}
         passive = not self.options["pitch_actuated"]
         if passive:

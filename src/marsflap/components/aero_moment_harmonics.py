@@ -5,6 +5,7 @@ import openmdao.api as om
 
 from ..surrogate.phase_model import QUANTITIES, load_phase_model
 from ..physics.wing import k_convention_factor
+from ..variables import add_output
 from .surrogate_coefficients import (DOMAIN_CHECK_MODES, INPUTS, SurrogateCoefficientsBase, add_design_inputs,
                                      domain_in_input_convention, enforce_domain)
 
@@ -52,8 +53,7 @@ class AeroMomentHarmonics(om.ExplicitComponent):
                             desc=f"Fourier coefficients of the {_OUTPUTS[q]} [{label}]")
             self.add_output(f"{q}_harmonics_std", val=np.zeros((n, nc)), units=None,
                             desc=f"ensemble spread (std) of {q}_harmonics, an uncertainty estimate")
-        self.add_output("out_of_domain", val=np.zeros(n), units=None,
-                        desc="1 where the design lies outside the phase model's training domain")
+        add_output(self, "out_of_domain", n, 0.0)
 
     def setup_partials(self):
         n = self.options["num_nodes"]
@@ -64,6 +64,7 @@ class AeroMomentHarmonics(om.ExplicitComponent):
             self.declare_partials([f"{q}_harmonics", f"{q}_harmonics_std"], list(INPUTS), rows=rows, cols=cols)
 
     _x = SurrogateCoefficientsBase._x
+    checked_inputs = SurrogateCoefficientsBase.checked_inputs
 
     def _predict(self, inputs, jacobian):
         x = self._x(inputs)

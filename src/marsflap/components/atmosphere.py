@@ -5,6 +5,7 @@ import openmdao.api as om
 
 from ..physics import atmosphere as atm
 from ..physics.validation import check_range
+from ..variables import add_input, add_output
 
 
 class Atmosphere(om.ExplicitComponent):
@@ -26,11 +27,11 @@ class Atmosphere(om.ExplicitComponent):
         preset = self.options["preset"]
         self._uses_altitude = atm.USES_ALTITUDE[preset]
         if self._uses_altitude:
-            self.add_input("altitude", val=np.zeros(n), units="m", desc="geometric altitude above the datum")
-        self.add_output("rho", val=np.ones(n), units="kg/m**3", desc="air density")
-        self.add_output("mu", val=np.ones(n) * 1e-5, units="Pa*s", desc="dynamic viscosity")
-        self.add_output("a", val=np.ones(n) * 300.0, units="m/s", desc="speed of sound")
-        self.add_output("g", val=np.ones(n) * 3.7, units="m/s**2", desc="gravitational acceleration")
+            add_input(self, "altitude", n)
+        add_output(self, "rho", n, 1.0)
+        add_output(self, "mu", n, 1e-5)
+        add_output(self, "a", n, 300.0)
+        add_output(self, "g", n, 3.7)
 
     def setup_partials(self):
         if self._uses_altitude:

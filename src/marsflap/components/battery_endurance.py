@@ -3,9 +3,9 @@
 import numpy as np
 import openmdao.api as om
 
-from ..physics.power import (BATTERY_SPECIFIC_ENERGY_DEFAULT, EFFICIENCY_DEFAULT, battery_payload_split,
-                             flight_time_partials)
+from ..physics.power import battery_payload_split, flight_time_partials
 from ..physics.validation import check_range
+from ..variables import add_input, add_output, check_entering
 
 
 class BatteryEndurance(om.ExplicitComponent):
@@ -18,6 +18,9 @@ class BatteryEndurance(om.ExplicitComponent):
     ``flight_time_flexible`` too (Fig. 11b).
     """
 
+    #: table inputs whose range this component checks where the value enters the model
+    checked_inputs = ("mass", "battery_fraction", "specific_energy", "efficiency")
+
     def initialize(self):
         self.options.declare("num_nodes", default=1, types=int, lower=1, desc="number of designs")
         self.options.declare("include_flexible", default=True, types=bool,
@@ -28,23 +31,15 @@ class BatteryEndurance(om.ExplicitComponent):
 
     def setup(self):
         n = self.options["num_nodes"]
-        v = np.ones(n)
-        self.add_input("mass", val=0.01 * v, units="kg", desc="vehicle mass m = m_b + m_p")
-        self.add_input("battery_fraction", val=0.5 * v, units=None, desc="battery mass fraction mu = m_b/m")
-        self.add_input("specific_energy", val=BATTERY_SPECIFIC_ENERGY_DEFAULT * v, units="J/kg",
-                       desc="battery specific energy S_b")
-        self.add_input("efficiency", val=EFFICIENCY_DEFAULT * v, units=None,
-                       desc="electrical-to-mechanical efficiency eps of actuator and electronics")
-        self.add_input("P_total", val=v, units="W", desc="mean power of the rigid-wing vehicle")
-        self.add_output("flight_time", val=60.0 * v, units="s", desc="hover flight time t_f, rigid wings (eq. 21)")
+        for name in ("mass", "battery_fraction", "specific_energy", "efficiency"):    # m = m_b + m_p
+            add_input(self, name, n)
+        add_input(self, "P_total", n, 1.0)
+        add_output(self, "flight_time", n, 60.0)
         if self.options["include_flexible"]:
-            self.add_input("P_flexible", val=0.1 * v, units="W",
-                           desc="mean power of the idealised flexible-wing vehicle")
-            self.add_output("flight_time_flexible", val=600.0 * v, units="s",
-                            desc="hover flight time t_f, idealised flexible wings (eq. 21)")
-        self.add_output("battery_mass", val=0.005 * v, units="kg", desc="battery mass m_b = mu m")
-        self.add_output("payload", val=0.005 * v, units="kg",
-                        desc="payload m_p = (1 - mu) m: everything but the battery")
+            add_input(self, "P_flexible", n, 0.1)
+            add_output(self, "flight_time_flexible", n, 600.0)
+        add_output(self, "battery_mass", n, 0.005)
+        add_output(self, "payload", n, 0.005)
 
     def setup_partials(self):
         ar = np.arange(self.options["num_nodes"])
@@ -56,11 +51,7 @@ class BatteryEndurance(om.ExplicitComponent):
 
     def _check(self, inputs):
         err = om.AnalysisError
-        check_range("mass", inputs["mass"], 0.0, None, low_inclusive=False, error=err, units="kg")
-        check_range("battery_fraction", inputs["battery_fraction"], 0.0, 1.0, error=err)
-        check_range("specific_energy", inputs["specific_energy"], 0.0, None, low_inclusive=False,
-                    error=err, units="J/kg")
-        check_range("efficiency", inputs["efficiency"], 0.0, 1.0, low_inclusive=False, error=err)
+        check_entering(self, inputs)
         for p in self._powers():
             check_range(p, inputs[p], 0.0, None, low_inclusive=False, error=err, units="W")
 

@@ -3,9 +3,9 @@
 import numpy as np
 import openmdao.api as om
 
-from ..physics.mass_budget import AVIONICS_POWER_DEFAULT, DEPTH_OF_DISCHARGE_DEFAULT, battery_mass
-from ..physics.power import BATTERY_SPECIFIC_ENERGY_DEFAULT
+from ..physics.mass_budget import battery_mass
 from ..physics.validation import check_range
+from ..variables import add_input, check_entering
 
 
 class BatterySizing(om.ExplicitComponent):
@@ -18,6 +18,9 @@ class BatterySizing(om.ExplicitComponent):
     MissionSizing).
     """
 
+    #: table inputs whose range this component checks where the value enters the model
+    checked_inputs = ("efficiency", "P_avionics", "flight_time_required", "specific_energy", "depth_of_discharge")
+
     def initialize(self):
         self.options.declare("num_nodes", default=1, types=int, lower=1, desc="number of designs")
 
@@ -25,13 +28,8 @@ class BatterySizing(om.ExplicitComponent):
         n = self.options["num_nodes"]
         v = np.ones(n)
         self.add_input("P_shaft", val=v, units="W", desc="mean actuator shaft power of the vehicle")
-        self.add_input("efficiency", val=v, units=None,
-                       desc="electrical-to-mechanical efficiency of actuators, transmission and drive")
-        self.add_input("P_avionics", val=AVIONICS_POWER_DEFAULT * v, units="W", desc="avionics electrical power")
-        self.add_input("flight_time_required", val=600.0 * v, units="s", desc="required hover flight time")
-        self.add_input("specific_energy", val=BATTERY_SPECIFIC_ENERGY_DEFAULT * v, units="J/kg", desc="battery specific energy S_b")
-        self.add_input("depth_of_discharge", val=DEPTH_OF_DISCHARGE_DEFAULT * v, units=None,
-                       desc="usable fraction of the battery's rated energy")
+        for name in self.checked_inputs:
+            add_input(self, name, n)
         self.add_output("P_electric", val=v, units="W", desc="electrical power drawn from the battery")
         self.add_output("battery_energy", val=600.0 * v, units="J", desc="energy used in the flight")
         self.add_output("m_battery", val=1e-3 * v, units="kg", desc="battery mass")
@@ -47,13 +45,7 @@ class BatterySizing(om.ExplicitComponent):
     def _eval(self, inputs):
         err = om.AnalysisError
         check_range("P_shaft", inputs["P_shaft"], 0.0, None, error=err, units="W")
-        check_range("efficiency", inputs["efficiency"], 0.0, 1.0, low_inclusive=False, error=err)
-        check_range("P_avionics", inputs["P_avionics"], 0.0, None, error=err, units="W")
-        check_range("flight_time_required", inputs["flight_time_required"], 0.0, None, low_inclusive=False,
-                    error=err, units="s")
-        check_range("specific_energy", inputs["specific_energy"], 0.0, None, low_inclusive=False, error=err,
-                    units="J/kg")
-        check_range("depth_of_discharge", inputs["depth_of_discharge"], 0.0, 1.0, low_inclusive=False, error=err)
+        check_entering(self, inputs)
         return battery_mass(inputs["P_shaft"], inputs["efficiency"], inputs["P_avionics"],
                             inputs["flight_time_required"], inputs["specific_energy"], inputs["depth_of_discharge"])
 

@@ -5,9 +5,10 @@ import openmdao.api as om
 
 from ..physics import inertial_power as ip
 from ..physics import moment_harmonics as mh
-from ..physics.power import (POWER_MODELS, WING_MASS_FRACTION_DEFAULT, flapping_power, flapping_power_dependencies,
+from ..physics.power import (POWER_MODELS, flapping_power, flapping_power_dependencies,
                              flapping_power_eq18, flapping_power_eq18_dependencies)
 from ..physics.validation import check_range
+from ..variables import VARIABLES, add_input, add_output, check_entering
 from .waveform_options import declare_waveform_options
 
 #: per-wing base quantities: name -> description
@@ -26,7 +27,7 @@ _VEHICLE = {
     "P_aero_pitch": ("W", "aerodynamic pitch power, both wings"),
     "P_inertial": ("W", "inertial power (flap + pitch), both wings"),
     "P_aero": ("W", "aerodynamic power (flap + pitch), both wings"),
-    "P_total": ("W", "mean positive power of the rigid-wing vehicle, eq. 18 (sum of the four positive parts)"),
+    "P_total": ("W", "eq. 18: the sum of the four positive parts"),
     "P_flexible": ("W", "mean power of the idealised flexible-wing vehicle (no inertial power, section 3.4)"),
     "P_specific": ("W/kg", "specific power P_total/m of the rigid wing, eq. 19"),
     "P_flexible_specific": ("W/kg", "specific power P_flexible/m of the idealised flexible wing, eq. 19"),
@@ -47,8 +48,7 @@ _EQ18_DESC = {
                         "moment series (the flexible wing's flap power)",
     "P_aero_pitch_wing": "mean positive aerodynamic pitch power of one wing, <Xi(-alpha_dot M_aero,alpha)> from the "
                          "moment series (the flexible wing's pitch power)",
-    "P_total": "mean power of the rigid-wing vehicle, eq. 16-18: the positive part of each axis' summed "
-               "(inertial + aerodynamic) power, both wings",
+    "P_total": "eq. 16-18: the positive part of each axis' summed (inertial + aerodynamic) power",
 }
 
 #: the waveform parameters, options or (waveform_inputs=True) inputs, named as physics.power.flapping_power's
@@ -139,20 +139,15 @@ class FlappingPower(om.ExplicitComponent):
             raise ValueError(f"samples_per_period = {o['samples_per_period']} must be a multiple of 4 "
                              "(quarter-period grid points keep the positive set fixed)")
         v = np.ones(n)
-        self.add_input("mass", val=0.01 * v, units="kg", desc="vehicle mass m")
-        self.add_input("wing_mass_fraction", val=WING_MASS_FRACTION_DEFAULT * v, units=None,
-                       desc="mass of both wings over the vehicle mass (section 3.4: 2.7 %)")
-        self.add_input("f", val=30.0 * v, units="Hz", desc="flapping frequency (eq. 14)")
-        self.add_input("Phi", val=0.6 * v, units="rad", desc="flapping amplitude (eq. 13)")
-        self.add_input("R", val=0.2 * v, units="m", desc="single-wing span")
-        self.add_input("c_root", val=0.07 * v, units="m", desc="root chord of the quarter ellipse")
-        self.add_input("rho", val=0.0174 * v, units="kg/m**3", desc="atmospheric density")
-        self.add_input("U_ref", val=12.0 * v, units="m/s", desc="reference speed at R2 (eq. 9)")
-        self.add_input("S", val=0.014 * v, units="m**2", desc="planform area of one wing")
+        add_input(self, "mass", n)
+        add_input(self, "wing_mass_fraction", n)      # section 3.4: 2.7 %
+        for name, val in (("f", 30.0), ("Phi", 0.6), ("R", 0.2), ("c_root", 0.07), ("rho", 0.0174), ("U_ref", 12.0),
+                          ("S", 0.014)):
+            add_input(self, name, n, val)
         eq18 = o["power_model"] == "eq16-18"
         if eq18:
             nc = mh.n_coefficients(o["n_harmonics"])
-            self.add_input("c", val=0.07 * v, units="m", desc="mean chord, the moment coefficients' length")
+            add_input(self, "c", n, 0.07)             # the moment coefficients' length
             for axis in ("flap", "pitch"):
                 self.add_input(f"CM_{axis}_harmonics", val=np.zeros((n, nc)), units=None,
                                desc=f"Fourier coefficients [a0, a1..aH, b1..bH] over the phase t f of the aerodynamic "
@@ -179,8 +174,14 @@ class FlappingPower(om.ExplicitComponent):
         for name, (units, desc) in {**_VEHICLE, **extra}.items():
             # specific powers are ~ 100 W/kg: res_ref puts their residual on the scale of the others' (W),
             # so a Newton solve around them (MissionSizing's) is not held up by their round-off
-            self.add_output(name, val=v, units=units, desc=_EQ18_DESC.get(name, desc) if eq18 else desc,
-                            res_ref=100.0 if units == "W/kg" else 1.0)
+            res_ref = 100.0 if units == "W/kg" else 1.0
+            if name == "P_total":                       # the table's description, the power model's form
+                add_output(self, name, n, 1.0, desc_suffix=_EQ18_DESC[name] if eq18 else desc, res_ref=res_ref)
+            elif name in VARIABLES:
+                add_output(self, name, n, 1.0, res_ref=res_ref)
+            else:
+                self.add_output(name, val=v, units=units, desc=_EQ18_DESC.get(name, desc) if eq18 else desc,
+                                res_ref=res_ref)
 
     def setup_partials(self):
         o = self.options
@@ -204,13 +205,14 @@ class FlappingPower(om.ExplicitComponent):
                     self.declare_partials(out, x, rows=ar, cols=ar)
 
     # -- physics ------------------------------------------------------------------------------------
+    #: table inputs whose range this component checks where the value enters the model
+    checked_inputs = ("mass", "wing_mass_fraction")
+
     def _check(self, inputs):
         err = om.AnalysisError
         for name in AERO_FACTORS:
             check_range(name, inputs[name], 0.0, None, low_inclusive=False, error=err)
-        check_range("mass", inputs["mass"], 0.0, None, low_inclusive=False, error=err, units="kg")
-        check_range("wing_mass_fraction", inputs["wing_mass_fraction"], 0.0, 1.0, low_inclusive=False,
-                    high_inclusive=False, error=err)
+        check_entering(self, inputs)
         for name, units in (("rho", "kg/m**3"), ("U_ref", "m/s"), ("S", "m**2")):
             check_range(name, inputs[name], 0.0, None, low_inclusive=False, error=err, units=units)
         if self.options["power_model"] == "eq16-18":

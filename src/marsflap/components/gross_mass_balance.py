@@ -4,6 +4,7 @@ import numpy as np
 import openmdao.api as om
 
 from ..physics.mass_budget import mass_closure
+from ..variables import add_output
 
 
 class GrossMassBalance(om.ImplicitComponent):
@@ -18,8 +19,7 @@ class GrossMassBalance(om.ImplicitComponent):
     def setup(self):
         n = self.options["num_nodes"]
         self.add_input("mass_required", val=0.01 * np.ones(n), units="kg", desc="sum of the mass budget")
-        self.add_output("mass", val=0.01 * np.ones(n), units="kg", lower=1e-5, upper=100.0,
-                        desc="gross vehicle mass that closes the budget")
+        add_output(self, "mass", n, 0.01, lower=1e-5, upper=100.0)   # the state: the mass that closes the budget
 
     def setup_partials(self):
         ar = np.arange(self.options["num_nodes"])

@@ -3,8 +3,8 @@
 import numpy as np
 import openmdao.api as om
 
-from ..physics.validation import check_range
 from ..physics.wing import R2_HAT, flapping_kinematics
+from ..variables import add_input, add_output, check_entering
 
 K_CONVENTIONS = ("paper", "consistent")
 
@@ -18,6 +18,9 @@ class Kinematics(om.ExplicitComponent):
     Phi must not exceed 90 deg (a half stroke of more than 180 deg is not a flapping wing).
     """
 
+    #: table inputs whose range this component checks where the value enters the model
+    checked_inputs = ("reduced_frequency", "aspect_ratio")
+
     def initialize(self):
         self.options.declare("num_nodes", default=1, types=int, lower=1, desc="number of designs")
         self.options.declare("k_convention", default="paper", values=K_CONVENTIONS,
@@ -27,17 +30,14 @@ class Kinematics(om.ExplicitComponent):
 
     def setup(self):
         n = self.options["num_nodes"]
-        self.add_input("reduced_frequency", val=np.ones(n) * 0.2, units=None,
-                       desc="reduced frequency k (the sizing input of eq. 13)")
-        self.add_input("aspect_ratio", val=np.ones(n) * 4.0, units=None, desc="single-wing aspect ratio")
-        self.add_input("U_ref", val=np.ones(n) * 12.0, units="m/s", desc="reference speed at R2")
-        self.add_input("R2", val=np.ones(n) * 0.1, units="m", desc="radius of the second moment of area")
-        self.add_input("c", val=np.ones(n) * 0.05, units="m", desc="mean chord")
-        self.add_output("Phi", val=np.ones(n) * 0.6, units="rad",
-                        desc="flapping amplitude (half peak-to-peak)")
-        self.add_output("f", val=np.ones(n) * 30.0, units="Hz", desc="flapping frequency")
-        self.add_output("k_actual", val=np.ones(n) * 0.4, units=None,
-                        desc="reduced frequency pi f c / U_ref of the sized design")
+        add_input(self, "reduced_frequency", n)
+        add_input(self, "aspect_ratio", n)
+        add_input(self, "U_ref", n, 12.0)
+        add_input(self, "R2", n, 0.1)
+        add_input(self, "c", n, 0.05)
+        add_output(self, "Phi", n, 0.6)
+        add_output(self, "f", n, 30.0)
+        add_output(self, "k_actual", n, 0.4)
 
     def setup_partials(self):
         ar = np.arange(self.options["num_nodes"])
@@ -49,8 +49,7 @@ class Kinematics(om.ExplicitComponent):
         """Values and partials of eq. 13-14 (:func:`marsflap.physics.wing.flapping_kinematics`), after
         the range checks."""
         k, AR = inputs["reduced_frequency"], inputs["aspect_ratio"]
-        check_range("reduced_frequency", k, 0.0, None, low_inclusive=False, error=om.AnalysisError)
-        check_range("aspect_ratio", AR, 0.0, None, low_inclusive=False, error=om.AnalysisError)
+        check_entering(self, inputs)
         values, partials = flapping_kinematics(k, AR, inputs["U_ref"], inputs["R2"], inputs["c"],
                                                self.options["k_convention"], self.options["r2"])
         Phi = values["Phi"]

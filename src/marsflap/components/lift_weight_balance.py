@@ -3,8 +3,9 @@
 import numpy as np
 import openmdao.api as om
 
-from ..physics.validation import check_design_input, check_range
+from ..physics.validation import check_range
 from ..physics.wing import explicit_reynolds, lift_weight_residual_partials
+from ..variables import add_input, add_output, check_entering
 
 
 class LiftWeightBalance(om.ImplicitComponent):
@@ -13,7 +14,14 @@ class LiftWeightBalance(om.ImplicitComponent):
     The residual is normalised by the weight so that one tolerance serves every mass from 1 g to
     1 kg.  ``guess_nonlinear`` starts Re from the explicit relation of eq. 1 with eq. 10-11 and a
     typical <CL> (option ``cl_guess``), which puts Newton within a few iterations of the root.
+
+    The mass enters the sizing here: its range (the variable table) is checked here, once
+    (:func:`marsflap.variables.check_entering`); so is the aspect ratio's when no earlier component
+    of the model reads it (used alone; in HoverSizing WingGeometry checks it).
     """
+
+    #: table inputs whose range this component checks where the value enters the model
+    checked_inputs = ("mass", "aspect_ratio")
 
     def initialize(self):
         self.options.declare("num_nodes", default=1, types=int, lower=1, desc="number of designs")
@@ -23,16 +31,15 @@ class LiftWeightBalance(om.ImplicitComponent):
 
     def setup(self):
         n = self.options["num_nodes"]
-        self.add_input("lift", val=np.ones(n) * 0.02, units="N", desc="cycle-mean lift of one wing")
-        self.add_input("mass", val=np.ones(n) * 0.01, units="kg", desc="vehicle mass")
-        self.add_input("g", val=np.ones(n) * 3.7, units="m/s**2", desc="gravitational acceleration")
-        # only for the initial guess
-        self.add_input("rho", val=np.ones(n) * 0.0174, units="kg/m**3", desc="air density (guess only)")
-        self.add_input("mu", val=np.ones(n) * 1.5e-5, units="Pa*s", desc="dynamic viscosity (guess only)")
-        self.add_input("U_ref", val=np.ones(n) * 12.0, units="m/s", desc="reference speed (guess only)")
-        self.add_input("aspect_ratio", val=np.ones(n) * 4.0, units=None, desc="aspect ratio (guess only)")
-        self.add_output("Re", val=np.ones(n) * 1000.0, units=None, lower=1e-3,
-                        desc="Reynolds number U_ref c / nu that balances lift and weight")
+        add_input(self, "lift", n, 0.02)
+        add_input(self, "mass", n)
+        add_input(self, "g", n, 3.7)
+        # rho, mu, U_ref and aspect_ratio only for the initial guess
+        add_input(self, "rho", n, 0.0174)
+        add_input(self, "mu", n, 1.5e-5)
+        add_input(self, "U_ref", n, 12.0)
+        add_input(self, "aspect_ratio", n)
+        add_output(self, "Re", n, 1000.0, lower=1e-3)  # the state: Re that balances lift and weight
 
     def setup_partials(self):
         ar = np.arange(self.options["num_nodes"])
@@ -40,8 +47,7 @@ class LiftWeightBalance(om.ImplicitComponent):
 
     def _check(self, inputs):
         # the design inputs first (named, with their allowed range), before the Re guess divides by them
-        check_design_input("mass", inputs["mass"], error=om.AnalysisError)
-        check_design_input("aspect_ratio", inputs["aspect_ratio"], error=om.AnalysisError)
+        check_entering(self, inputs)
         check_range("g", inputs["g"], 0.0, None, low_inclusive=False, error=om.AnalysisError, units="m/s**2")
 
     def apply_nonlinear(self, inputs, outputs, residuals):
@@ -51,8 +57,11 @@ class LiftWeightBalance(om.ImplicitComponent):
     def guess_nonlinear(self, inputs, outputs, residuals):
         self._check(inputs)
         nw = self.options["n_wings"]
-        outputs["Re"] = explicit_reynolds(inputs["mass"] * 2.0 / nw, inputs["g"], inputs["rho"], inputs["mu"],
-                                          inputs["U_ref"], inputs["aspect_ratio"], self.options["cl_guess"])
+        # in a sizing loop WingGeometry checks aspect_ratio (it reads it first); a bad one may make this
+        # guess NaN, which WingGeometry's check then reports by its cause, the aspect ratio
+        with np.errstate(invalid="ignore", divide="ignore"):
+            outputs["Re"] = explicit_reynolds(inputs["mass"] * 2.0 / nw, inputs["g"], inputs["rho"], inputs["mu"],
+                                              inputs["U_ref"], inputs["aspect_ratio"], self.options["cl_guess"])
 
     def _evaluate(self, inputs):
         """Residual of eq. 1 and its partials (:func:`marsflap.physics.wing.lift_weight_residual_partials`)."""

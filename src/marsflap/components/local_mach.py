@@ -5,6 +5,7 @@ import numpy as np
 import openmdao.api as om
 
 from ..physics import local_mach as lm
+from ..variables import add_input, add_output
 from .waveform_options import declare_waveform_options
 
 #: inputs of the component -> parameter of :mod:`marsflap.physics.local_mach`
@@ -29,14 +30,10 @@ class LocalMach(om.ExplicitComponent):
     def setup(self):
         o = self.options
         lm.check_parameters(ValueError, kappa=o["kappa"], delta=o["delta"], A=o["pitch_amplitude"])
-        v = np.ones(o["num_nodes"])
-        self.add_input("f", val=30.0 * v, units="Hz", desc="flapping frequency (eq. 14)")
-        self.add_input("Phi", val=0.6 * v, units="rad", desc="flapping amplitude (eq. 13)")
-        self.add_input("R", val=0.2 * v, units="m", desc="single-wing span")
-        self.add_input("c_root", val=0.07 * v, units="m", desc="root chord of the quarter ellipse")
-        self.add_input("a", val=245.0 * v, units="m/s", desc="speed of sound")
-        self.add_output("local_mach_max", val=0.1 * v, units=None,
-                        desc="cycle-maximum Mach number of any wing point, flap and pitch velocity together")
+        n = o["num_nodes"]
+        for name, val in (("f", 30.0), ("Phi", 0.6), ("R", 0.2), ("c_root", 0.07), ("a", 245.0)):
+            add_input(self, name, n, val)
+        add_output(self, "local_mach_max", n, 0.1)
 
     def setup_partials(self):
         ar = np.arange(self.options["num_nodes"])

@@ -3,8 +3,8 @@
 import numpy as np
 import openmdao.api as om
 
-from ..physics.mass_budget import AVIONICS_MASS_DEFAULT, mass_closure
-from ..physics.validation import check_range
+from ..physics.mass_budget import mass_closure
+from ..variables import VARIABLES, add_input, check_entering
 
 #: the items of the budget summed into mass_required (all kg)
 BUDGET_ITEMS = {
@@ -24,6 +24,9 @@ class MassBudget(om.ExplicitComponent):
     ``m_avionics`` (default 1.9 g, the Lisa/S autopilot: see :mod:`marsflap.physics.mass_budget`) and
     ``m_payload`` are inputs of the mission."""
 
+    #: table inputs whose range this component checks where the value enters the model
+    checked_inputs = ("m_payload", "m_avionics")
+
     def initialize(self):
         self.options.declare("num_nodes", default=1, types=int, lower=1, desc="number of designs")
 
@@ -31,9 +34,11 @@ class MassBudget(om.ExplicitComponent):
         n = self.options["num_nodes"]
         v = np.ones(n)
         for name, desc in BUDGET_ITEMS.items():
-            val = AVIONICS_MASS_DEFAULT if name == "m_avionics" else 1e-3
-            self.add_input(name, val=val * v, units="kg", desc=desc)
-        self.add_input("mass", val=0.01 * v, units="kg", desc="gross vehicle mass the vehicle was sized for")
+            if name in VARIABLES:                 # m_avionics, m_payload: mission inputs of the table
+                add_input(self, name, n)
+            else:
+                self.add_input(name, val=1e-3 * v, units="kg", desc=desc)
+        add_input(self, "mass", n)                # the gross mass the vehicle was sized for
         self.add_output("mass_required", val=0.01 * v, units="kg", desc="sum of the mass budget")
         self.add_output("mass_closure", val=0.0 * v, units=None, desc="mass_required/mass - 1")
 
@@ -43,8 +48,7 @@ class MassBudget(om.ExplicitComponent):
         self.declare_partials("mass_closure", list(BUDGET_ITEMS) + ["mass"], rows=ar, cols=ar)
 
     def compute(self, inputs, outputs):
-        check_range("m_payload", inputs["m_payload"], 0.0, None, error=om.AnalysisError, units="kg")
-        check_range("m_avionics", inputs["m_avionics"], 0.0, None, error=om.AnalysisError, units="kg")
+        check_entering(self, inputs)
         total = sum(inputs[k] for k in BUDGET_ITEMS)
         outputs["mass_required"] = total
         outputs["mass_closure"] = mass_closure(total, inputs["mass"])[0]["mass_closure"]

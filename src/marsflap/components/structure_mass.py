@@ -3,8 +3,8 @@
 import numpy as np
 import openmdao.api as om
 
-from ..physics.mass_budget import STRUCTURE_FRACTION_DEFAULT, structure_mass
-from ..physics.validation import check_range
+from ..physics.mass_budget import structure_mass
+from ..variables import add_input, check_entering
 
 
 class StructureMass(om.ExplicitComponent):
@@ -14,14 +14,16 @@ class StructureMass(om.ExplicitComponent):
     was available to the project; see :mod:`marsflap.physics.mass_budget`); it is an input.
     """
 
+    #: table inputs whose range this component checks where the value enters the model
+    checked_inputs = ("structure_fraction",)
+
     def initialize(self):
         self.options.declare("num_nodes", default=1, types=int, lower=1, desc="number of designs")
 
     def setup(self):
         n = self.options["num_nodes"]
-        self.add_input("mass", val=0.01 * np.ones(n), units="kg", desc="gross vehicle mass")
-        self.add_input("structure_fraction", val=STRUCTURE_FRACTION_DEFAULT * np.ones(n), units=None,
-                       desc="structure and fuselage mass over the gross mass")
+        add_input(self, "mass", n)
+        add_input(self, "structure_fraction", n)
         self.add_output("m_structure", val=1e-3 * np.ones(n), units="kg", desc="structure and fuselage mass")
 
     def setup_partials(self):
@@ -29,8 +31,7 @@ class StructureMass(om.ExplicitComponent):
         self.declare_partials("m_structure", ["mass", "structure_fraction"], rows=ar, cols=ar)
 
     def compute(self, inputs, outputs):
-        check_range("structure_fraction", inputs["structure_fraction"], 0.0, 1.0, high_inclusive=False,
-                    error=om.AnalysisError)
+        check_entering(self, inputs)
         outputs["m_structure"] = structure_mass(inputs["mass"], inputs["structure_fraction"])[0]["m_structure"]
 
     def compute_partials(self, inputs, partials):

@@ -18,6 +18,7 @@ import numpy as np
 import openmdao.api as om
 
 from ..physics.validation import check_finite
+from ..variables import VARIABLES, add_input, add_output, check_entering
 from ..surrogate.registry import k_to_model_factor, load_ensemble
 
 INPUTS = ("aspect_ratio", "reduced_frequency", "Re")
@@ -65,10 +66,9 @@ def domain_in_input_convention(domain, k_factor):
 
 def add_design_inputs(component, n):
     """Declare the surrogate inputs :data:`INPUTS` (AR, k, Re over ``n`` designs) on ``component``."""
-    component.add_input("aspect_ratio", val=np.ones(n) * 4.0, units=None, desc="single-wing aspect ratio R^2/S")
-    component.add_input("reduced_frequency", val=np.ones(n) * 0.2, units=None,
-                        desc="reduced frequency k (sizing-loop input of eq. 13)")
-    component.add_input("Re", val=np.ones(n) * 1000.0, units=None, desc="Reynolds number U_ref c / nu")
+    add_input(component, "aspect_ratio", n)
+    add_input(component, "reduced_frequency", n)
+    add_input(component, "Re", n, 1000.0)
 
 
 class SurrogateCoefficientsBase(om.ExplicitComponent):
@@ -76,6 +76,9 @@ class SurrogateCoefficientsBase(om.ExplicitComponent):
 
     #: output name -> description; set by subclasses
     OUTPUTS = {}
+    #: table inputs whose range this component checks where the value enters the model (the <CL>
+    #: network is the first to read reduced_frequency in the sizing loop)
+    checked_inputs = ("aspect_ratio", "reduced_frequency")
 
     def initialize(self):
         self.options.declare("num_nodes", default=1, types=int, lower=1, desc="number of designs")
@@ -98,11 +101,16 @@ class SurrogateCoefficientsBase(om.ExplicitComponent):
         self._label = first.manifest.get("label", "?")
         add_design_inputs(self, n)
         for name, desc in self.OUTPUTS.items():
-            self.add_output(name, val=np.ones(n), units=None, desc=f"{desc} [{self._label}]")
-            self.add_output(f"{name}_std", val=np.zeros(n), units=None,
-                            desc=f"ensemble spread (std) of {name}, an uncertainty estimate")
-        self.add_output("out_of_domain", val=np.zeros(n), units=None,
-                        desc="1 where the design lies outside the surrogate's training domain")
+            if name in VARIABLES:                       # <CL>: the table's description, the model's label
+                add_output(self, name, n, 1.0, desc_suffix=self._label)
+            else:
+                self.add_output(name, val=np.ones(n), units=None, desc=f"{desc} [{self._label}]")
+            if f"{name}_std" in VARIABLES:
+                add_output(self, f"{name}_std", n, 0.0)
+            else:
+                self.add_output(f"{name}_std", val=np.zeros(n), units=None,
+                                desc=f"ensemble spread (std) of {name}, an uncertainty estimate")
+        add_output(self, "out_of_domain", n, 0.0)
 
     def setup_partials(self):
         ar = np.arange(self.options["num_nodes"])
@@ -110,6 +118,7 @@ class SurrogateCoefficientsBase(om.ExplicitComponent):
             self.declare_partials([name, f"{name}_std"], list(INPUTS), rows=ar, cols=ar)
 
     def _x(self, inputs):
+        check_entering(self, inputs)
         for key in INPUTS:
             check_finite(key, inputs[key], om.AnalysisError)
         if np.any(np.real(inputs["Re"]) <= 0.0):

@@ -1,9 +1,9 @@
 """Training-domain check of a converged design (outside the Newton loop)."""
 
-import numpy as np
 import openmdao.api as om
 
 from ..surrogate.registry import training_domain
+from ..variables import add_input, add_output
 from .surrogate_coefficients import DOMAIN_CHECK_MODES, INPUTS, enforce_domain
 
 
@@ -24,11 +24,10 @@ class SurrogateDomainCheck(om.ExplicitComponent):
     def setup(self):
         n = self.options["num_nodes"]
         self._domain = training_domain(self.options["surrogate"], "CL", self.options["k_convention"])
-        self.add_input("aspect_ratio", val=np.ones(n) * 4.0, units=None, desc="single-wing aspect ratio")
-        self.add_input("reduced_frequency", val=np.ones(n) * 0.2, units=None, desc="reduced frequency k")
-        self.add_input("Re", val=np.ones(n) * 1000.0, units=None, desc="converged Reynolds number")
-        self.add_output("out_of_domain", val=np.zeros(n), units=None,
-                        desc="1 where the converged design lies outside the surrogate's training domain")
+        add_input(self, "aspect_ratio", n)
+        add_input(self, "reduced_frequency", n)
+        add_input(self, "Re", n, 1000.0)
+        add_output(self, "out_of_domain", n, 0.0)
 
     def setup_partials(self):
         pass      # a flag: no derivatives

@@ -5,11 +5,15 @@ import openmdao.api as om
 
 from ..physics.validation import check_range
 from ..physics.wing import R2_HAT, wing_geometry_partials
+from ..variables import add_input, add_output, check_entering
 
 
 class WingGeometry(om.ExplicitComponent):
     """Eq. 10: c = mu Re / (rho U_ref); eq. 11: R = c AR, S = c R; c_root = 4c/pi (S = pi c_root R/4)
     and R2 = r2 R for the quarter ellipse (section 2.2)."""
+
+    #: table inputs whose range this component checks where the value enters the model
+    checked_inputs = ("aspect_ratio",)
 
     def initialize(self):
         self.options.declare("num_nodes", default=1, types=int, lower=1, desc="number of designs")
@@ -18,17 +22,16 @@ class WingGeometry(om.ExplicitComponent):
 
     def setup(self):
         n = self.options["num_nodes"]
-        self.add_input("Re", val=np.ones(n) * 1000.0, units=None, desc="Reynolds number U_ref c / nu")
-        self.add_input("mu", val=np.ones(n) * 1.5e-5, units="Pa*s", desc="dynamic viscosity")
-        self.add_input("rho", val=np.ones(n) * 0.0174, units="kg/m**3", desc="air density")
-        self.add_input("U_ref", val=np.ones(n) * 12.0, units="m/s", desc="reference speed at R2")
-        self.add_input("aspect_ratio", val=np.ones(n) * 4.0, units=None,
-                       desc="single-wing aspect ratio R^2/S")
-        self.add_output("c", val=np.ones(n) * 0.05, units="m", desc="mean chord S/R")
-        self.add_output("R", val=np.ones(n) * 0.2, units="m", desc="wing span (root to tip, one wing)")
-        self.add_output("S", val=np.ones(n) * 0.01, units="m**2", desc="planform area of one wing")
-        self.add_output("c_root", val=np.ones(n) * 0.06, units="m", desc="root chord of the quarter ellipse")
-        self.add_output("R2", val=np.ones(n) * 0.1, units="m", desc="radius of the second moment of area")
+        add_input(self, "Re", n, 1000.0)
+        add_input(self, "mu", n, 1.5e-5)
+        add_input(self, "rho", n, 0.0174)
+        add_input(self, "U_ref", n, 12.0)
+        add_input(self, "aspect_ratio", n)
+        add_output(self, "c", n, 0.05)
+        add_output(self, "R", n, 0.2)
+        add_output(self, "S", n, 0.01)
+        add_output(self, "c_root", n, 0.06)
+        add_output(self, "R2", n, 0.1)
 
     def setup_partials(self):
         ar = np.arange(self.options["num_nodes"])
@@ -43,8 +46,7 @@ class WingGeometry(om.ExplicitComponent):
 
     def compute(self, inputs, outputs):
         # aspect_ratio first: a bad one also makes Re bad, and the message must name the cause
-        check_range("aspect_ratio", inputs["aspect_ratio"], 0.0, None, low_inclusive=False,
-                    error=om.AnalysisError)
+        check_entering(self, inputs)
         check_range("Re", inputs["Re"], 0.0, None, low_inclusive=False, error=om.AnalysisError)
         values, _ = self._evaluate(inputs)
         for key, val in values.items():

@@ -5,6 +5,7 @@ import openmdao.api as om
 
 from ..physics.validation import check_range
 from ..physics.wing import wing_lift_partials
+from ..variables import add_input, add_output
 
 
 class WingLift(om.ExplicitComponent):
@@ -21,15 +22,14 @@ class WingLift(om.ExplicitComponent):
 
     def setup(self):
         n = self.options["num_nodes"]
-        self.add_input("rho", val=np.ones(n) * 0.0174, units="kg/m**3", desc="air density")
-        self.add_input("U_ref", val=np.ones(n) * 12.0, units="m/s", desc="reference speed at R2")
-        self.add_input("S", val=np.ones(n) * 0.01, units="m**2", desc="planform area of one wing")
-        self.add_input("CL", val=np.ones(n), units=None, desc="cycle-mean lift coefficient")
+        add_input(self, "rho", n, 0.0174)
+        add_input(self, "U_ref", n, 12.0)
+        add_input(self, "S", n, 0.01)
+        add_input(self, "CL", n, 1.0)
         self.add_input("CL_factor", val=np.ones(n), units=None,
                        desc="multiplicative error factor on <CL> in the lift (1: the surrogate's <CL>; an error "
                             "band or 1/lift margin otherwise, see marsflap.explore.uncertainty)")
-        self.add_output("lift", val=np.ones(n) * 0.02, units="N",
-                        desc="cycle-mean lift of one wing at <CL> x CL_factor")
+        add_output(self, "lift", n, 0.02)
 
     def setup_partials(self):
         ar = np.arange(self.options["num_nodes"])

@@ -3,9 +3,8 @@
 import numpy as np
 import openmdao.api as om
 
-from ..physics.mass_budget import WING_AREAL_DENSITY_DEFAULT, wings_mass_areal, wings_mass_fraction
-from ..physics.power import WING_MASS_FRACTION_DEFAULT
-from ..physics.validation import check_range
+from ..physics.mass_budget import wings_mass_areal, wings_mass_fraction
+from ..variables import add_input, check_entering
 
 WING_MASS_MODELS = ("fraction", "areal")
 
@@ -18,6 +17,9 @@ class WingMass(om.ExplicitComponent):
     feeds the inertia of the power model.
     """
 
+    #: table inputs whose range this component checks where the value enters the model
+    checked_inputs = ("mass", "wing_mass_fraction", "wing_areal_density")
+
     def initialize(self):
         self.options.declare("num_nodes", default=1, types=int, lower=1, desc="number of designs")
         self.options.declare("model", default="fraction", values=WING_MASS_MODELS, desc="wing mass model")
@@ -25,14 +27,12 @@ class WingMass(om.ExplicitComponent):
     def setup(self):
         n = self.options["num_nodes"]
         v = np.ones(n)
-        self.add_input("mass", val=0.01 * v, units="kg", desc="gross vehicle mass")
+        add_input(self, "mass", n)
         if self.options["model"] == "fraction":
-            self.add_input("wing_mass_fraction", val=WING_MASS_FRACTION_DEFAULT * v, units=None,
-                           desc="mass of both wings over the vehicle mass")
+            add_input(self, "wing_mass_fraction", n)
         else:
-            self.add_input("S", val=0.01 * v, units="m**2", desc="planform area of one wing")
-            self.add_input("wing_areal_density", val=WING_AREAL_DENSITY_DEFAULT * v, units="kg/m**2",
-                           desc="wing mass per planform area")
+            add_input(self, "S", n, 0.01)
+            add_input(self, "wing_areal_density", n)
             self.add_output("wing_mass_fraction_areal", val=0.027 * v, units=None,
                             desc="mass of both wings over the vehicle mass (areal model)")
         self.add_output("m_wings", val=2.7e-4 * v, units="kg", desc="mass of both wings")
@@ -53,14 +53,7 @@ class WingMass(om.ExplicitComponent):
         return wings_mass_areal(inputs["mass"], inputs["S"], inputs["wing_areal_density"])
 
     def compute(self, inputs, outputs):
-        err = om.AnalysisError
-        check_range("mass", inputs["mass"], 0.0, None, low_inclusive=False, error=err, units="kg")
-        if self.options["model"] == "fraction":
-            check_range("wing_mass_fraction", inputs["wing_mass_fraction"], 0.0, 1.0, low_inclusive=False,
-                        high_inclusive=False, error=err)
-        else:
-            check_range("wing_areal_density", inputs["wing_areal_density"], 0.0, None, low_inclusive=False,
-                        error=err, units="kg/m**2")
+        check_entering(self, inputs)
         for key, val in self._evaluate(inputs)[0].items():
             outputs[key] = val
 

@@ -21,19 +21,16 @@ import numpy as np
 import openmdao.api as om
 
 from .._openmdao_compat import DOEDriverHooks, driver_problem, model_vectors
+from ..variables import report_units
 
-#: outputs a DOE records and reads back: promoted name -> units (None for dimensionless)
-SIZING_COLUMNS = {
-    "Re": None, "CL": None, "c": "m", "R": "m", "S": "m**2", "c_root": "m", "f": "Hz", "Phi": "deg",
-    "U_ref": "m/s", "U_tip": "m/s", "k_actual": None, "rho": "kg/m**3", "mu": "Pa*s", "g": "m/s**2",
-    "out_of_domain": None,
-}
-POWER_COLUMNS = {
-    "P_inertial": "W", "P_aero": "W", "P_total": "W", "P_specific": "W/kg", "P_flexible": "W",
-    "P_flexible_specific": "W/kg", "flight_time": "min", "flight_time_flexible": "min", "payload": "kg",
-}
+#: outputs a DOE records and reads back: promoted name -> units (None for dimensionless), the variable
+#: table's report units
+SIZING_COLUMNS = report_units(("Re", "CL", "c", "R", "S", "c_root", "f", "Phi", "U_ref", "U_tip", "k_actual", "rho",
+                               "mu", "g", "out_of_domain"))
+POWER_COLUMNS = report_units(("P_inertial", "P_aero", "P_total", "P_specific", "P_flexible", "P_flexible_specific",
+                              "flight_time", "flight_time_flexible", "payload"))
 #: design inputs of a case: promoted name -> units
-INPUT_COLUMNS = {"mass": "kg", "aspect_ratio": None, "reduced_frequency": None}
+INPUT_COLUMNS = report_units(("mass", "aspect_ratio", "reduced_frequency"))
 FAMILY_OUTPUTS = {**SIZING_COLUMNS, **POWER_COLUMNS}
 
 

@@ -13,37 +13,41 @@ from ..problems import newton_iterations, solve_problem
 from ..physics.atmosphere import USES_ALTITUDE, check_preset
 from ..physics.local_mach import LOCAL_MACH_LIMIT_DEFAULT, check_local_mach_limit
 from ..physics.power import POWER_MODEL_DEFAULT, POWER_MODELS
+from ..variables import VARIABLES, check_values, report_units
 
 
-#: outputs of the sizing loop reported by :func:`size_design` (name -> units)
-SIZING_OUTPUTS = {
-    "Re": None, "CL": None, "CL_std": None, "c": "m", "R": "m", "S": "m**2", "c_root": "m",
-    "R2": "m", "f": "Hz", "Phi": "deg", "U_ref": "m/s", "U_tip": "m/s", "k_actual": None,
-    "lift": "N", "rho": "kg/m**3", "mu": "Pa*s", "a": "m/s", "g": "m/s**2", "out_of_domain": None,
-}
+#: outputs of the sizing loop reported by :func:`size_design`: name -> units (the variable table's
+#: report units)
+SIZING_OUTPUTS = report_units(("Re", "CL", "CL_std", "c", "R", "S", "c_root", "R2", "f", "Phi", "U_ref", "U_tip",
+                               "k_actual", "lift", "rho", "mu", "a", "g", "out_of_domain"))
 
 
 def validate_design_inputs(mass, aspect_ratio, reduced_frequency, mach_max=0.1, atmosphere="mars-paper",
                            k_convention="paper"):
     """Check a design before building a Problem; raises ValueError naming variable, value and range.
 
-    Physically meaningful ranges (:data:`marsflap.physics.validation.DESIGN_RANGES`): mass in
-    [1 mg, 1 t]; aspect ratio in (0, 20]; k in (0, 5]; 0 < M_max < 1; and the flapping amplitude of
-    eq. 13 at most 90 deg.
+    The ranges of the variable table (:data:`marsflap.variables.VARIABLES`): mass in [1 mg, 1 t];
+    aspect ratio in (0, 20]; k in (0, 5]; 0 < M_max < 1; and the flapping amplitude of eq. 13 at
+    most 90 deg.  :func:`size_design` does not call it: the model checks each range once, where the
+    value enters (:func:`marsflap.variables.check_entering`).
     """
-    from ..physics.validation import check_design_input, check_range
-    from ..physics.wing import flap_amplitude
     check_preset(atmosphere)
-    for name, value in (("mass", mass), ("aspect_ratio", aspect_ratio), ("reduced_frequency", reduced_frequency)):
-        check_design_input(name, value)
-    check_range("mach_max", mach_max, 0.0, 1.0, low_inclusive=False, high_inclusive=False)
-    Phi = np.atleast_1d(flap_amplitude(np.asarray(reduced_frequency, float), np.asarray(aspect_ratio, float),
-                                       k_convention))
+    check_values(dict(mass=mass, aspect_ratio=aspect_ratio, reduced_frequency=reduced_frequency, mach_max=mach_max))
+    check_amplitude(aspect_ratio, reduced_frequency, k_convention)
+
+
+def check_amplitude(aspect_ratio, reduced_frequency, k_convention="paper"):
+    """Raise ValueError where the flapping amplitude of eq. 13 exceeds 90 deg (designs whose AR and k
+    are in range; the model reports the others)."""
+    from ..physics.wing import flap_amplitude
+    AR, k = np.broadcast_arrays(np.atleast_1d(np.asarray(aspect_ratio, float)),
+                                np.atleast_1d(np.asarray(reduced_frequency, float)))
+    ok = VARIABLES["aspect_ratio"].contains(AR) & VARIABLES["reduced_frequency"].contains(k)
+    Phi = np.where(ok, flap_amplitude(np.where(ok, k, 1.0), np.where(ok, AR, 1.0), k_convention), 0.0)
     if np.any(Phi > 0.5 * math.pi):
         i = int(np.argmax(Phi))
-        raise ValueError(f"reduced_frequency = {np.ravel(reduced_frequency)[min(i, np.size(reduced_frequency) - 1)]:g}"
-                         f" with aspect_ratio = {np.ravel(aspect_ratio)[min(i, np.size(aspect_ratio) - 1)]:g} gives a "
-                         f"flapping amplitude of {math.degrees(Phi[i]):.1f} deg; eq. 13 allows at most 90 deg")
+        raise ValueError(f"reduced_frequency = {k[i]:g} with aspect_ratio = {AR[i]:g} gives a flapping amplitude of "
+                         f"{math.degrees(Phi[i]):.1f} deg; eq. 13 allows at most 90 deg")
 
 
 def size_design(mass, aspect_ratio=4.0, reduced_frequency=0.2, mach_max=0.1, atmosphere="mars-paper",
@@ -92,7 +96,7 @@ def size_design(mass, aspect_ratio=4.0, reduced_frequency=0.2, mach_max=0.1, atm
     altitude = 0.0 if altitude is None else altitude
     mass, aspect_ratio, reduced_frequency, mach_max, altitude = np.broadcast_arrays(
         *(np.atleast_1d(np.asarray(v, dtype=float)) for v in (mass, aspect_ratio, reduced_frequency, mach_max, altitude)))
-    validate_design_inputs(mass, aspect_ratio, reduced_frequency, mach_max, atmosphere, k_convention)
+    check_amplitude(aspect_ratio, reduced_frequency, k_convention)    # the ranges: where each value enters the model
     from ..physics.inertial_power import check_inertia
     check_inertia(inertia)
     local_mach_limit = check_local_mach_limit(local_mach_limit)

@@ -19,6 +19,7 @@ from ..components.local_mach import LocalMach
 from ..physics import inertial_power as ip
 from ..physics.power import POWER_MODEL_DEFAULT, POWER_MODELS
 from ..surrogate.registry import missing_output_message
+from ..variables import report_keys
 from .hover_sizing import HoverSizing, declare_sizing_options
 from ..components.waveform_options import declare_waveform_options
 
@@ -154,20 +155,10 @@ def _phase_harmonics(name):
     return load_phase_model(name).n_harmonics
 
 
-#: CLI keys of :func:`power_report`: key -> (promoted variable, units)
-POWER_REPORT_KEYS = {
-    "P_inertial_W": ("P_inertial", "W"),
-    "P_aero_W": ("P_aero", "W"),
-    "P_total_W": ("P_total", "W"),
-    "P_specific_W_per_kg": ("P_specific", "W/kg"),
-    "P_flexible_W": ("P_flexible", "W"),
-    "P_flexible_specific_W_per_kg": ("P_flexible_specific", "W/kg"),
-    "flight_time_min": ("flight_time", "min"),
-    "flight_time_flexible_min": ("flight_time_flexible", "min"),
-    "payload_kg": ("payload", "kg"),
-    "battery_fraction": ("battery_fraction", None),
-    "local_mach_max": ("local_mach_max", None),
-}
+#: CLI keys of :func:`power_report`: key -> (promoted variable, units), from the variable table
+POWER_REPORT_KEYS = report_keys(("P_inertial", "P_aero", "P_total", "P_specific", "P_flexible", "P_flexible_specific",
+                                 "flight_time", "flight_time_flexible", "payload", "battery_fraction",
+                                 "local_mach_max"))
 
 
 def power_report(source, prefix=""):

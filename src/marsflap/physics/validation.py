@@ -1,7 +1,8 @@
 """Input checks shared by the physics functions and components.
 
 Every check names the variable, the offending value and the allowed range (DESIGN.md,
-"Bad input gets a clear error").  Components call them with ``error=om.AnalysisError`` inside
+"Bad input gets a clear error").  The ranges of marsflap's public variables are in the variable
+table, :mod:`marsflap.variables`.  Components call them with ``error=om.AnalysisError`` inside
 a run; set-up code lets them raise ``ValueError``.
 """
 
@@ -63,25 +64,3 @@ def check_range(name, value, low=None, high=None, low_inclusive=True, high_inclu
         i = int(np.flatnonzero(bad.ravel())[0])
         raise error(f"{name} = {format_value(v.ravel()[i])}{u} (node {i}) is outside the allowed range "
                     f"{allowed}")
-
-
-#: Allowed ranges of the design inputs: name -> (low, high, low_inclusive, high_inclusive, units).
-#: mass: 1 mg to 1 t.  At M_max 0.1, AR 4, k 0.2 on Mars that is Re ~ 10 to ~ 2.6e5 (R 2.7 mm to
-#: 74 m); below ~ 1 mg the continuum, Re >= 10 flapping-wing regime the model describes is left,
-#: and far below it the sizing solve breaks down numerically (1e-12 kg: the NS-trained model's
-#: Newton solve does not converge; 1e-320 kg: m g underflows and the Jacobian is singular).
-#: The surrogates' training domain (Re 100-15 000, about 0.1 g-3 kg) is narrower and is checked
-#: separately (``domain_check``).  aspect_ratio in (0, 20] and reduced_frequency in (0, 5] are the
-#: physical ranges of a single flapping wing (Pohly et al. 2021 study AR 2-6, k 0.2-0.6).
-DESIGN_RANGES = {
-    "mass": (1e-6, 1e3, True, True, "kg"),
-    "aspect_ratio": (0.0, 20.0, False, True, ""),
-    "reduced_frequency": (0.0, 5.0, False, True, ""),
-}
-
-
-def check_design_input(name, value, error=ValueError):
-    """Raise ``error`` naming ``name``, the value and the allowed range of :data:`DESIGN_RANGES`."""
-    low, high, low_inc, high_inc, units = DESIGN_RANGES[name]
-    check_range(name, value, low, high, low_inclusive=low_inc, high_inclusive=high_inc, error=error,
-                units=units)
