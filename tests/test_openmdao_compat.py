@@ -87,6 +87,24 @@ def test_solver_iterations_counts_the_iterations_of_the_last_solve(tmp_path):
     assert compat.solver_iterations(g2.nonlinear_solver) == 2
 
 
+def test_input_sources_are_every_components_inputs_in_execution_order_with_their_source():
+    p = _opt_problem(om.ScipyOptimizeDriver())
+    got = [(c.pathname, rel, src) for c, rel, src in compat.input_sources(p.model.g)]
+    assert got == [("f", "x", "_auto_ivc.v0"), ("f", "y", "_auto_ivc.v1"),
+                   ("g", "x", "_auto_ivc.v0"), ("g", "y", "_auto_ivc.v1")]
+    assert [p.model.get_source(f"{c}.{rel}") for c, rel, _ in got] == [src for *_, src in got]
+
+
+def test_check_cache_lives_as_long_as_one_setup():
+    p = _opt_problem(om.ScipyOptimizeDriver())
+    cache = compat.check_cache(p.model.f)
+    cache["x"] = 1
+    assert compat.check_cache(p.model.g) is cache            # one per Problem set-up, shared by its systems
+    p.setup()
+    assert compat.check_cache(p.model.f) == {}               # a new set-up starts a new one
+    assert [c.pathname for c, *_ in compat.input_sources(p.model.f)] == ["f", "f", "g", "g"]
+
+
 def test_solver_system_is_the_group_the_solver_runs_on():
     p, g = _newton_problem()
     p.setup()

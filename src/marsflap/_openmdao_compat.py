@@ -67,13 +67,20 @@ def model_vectors(model):
 
 
 def check_cache(system):
-    """A dict that lives as long as the set-up of ``system``'s Problem (a new one at each
+    """A dict that lives as long as one set-up of ``system``'s Problem (a new one at each
     ``Problem.setup``), for what :mod:`marsflap.variables` works out once per set-up: which component
     checks which value (``system._problem_meta``).
 
     Why private: a System reaches its Problem's set-up data only through the private
-    ``_problem_meta`` dict (3.45.1), which OpenMDAO rebuilds at every ``setup``."""
-    return system._problem_meta.setdefault("marsflap_variable_checks", {})
+    ``_problem_meta`` dict (3.45.1).  OpenMDAO updates that dict in place at every ``setup`` (it is
+    not a new one); its ``'solver_info'`` entry is a new object each time, which tells one set-up
+    from the next."""
+    meta = system._problem_meta
+    token = meta["solver_info"]
+    entry = meta.get("marsflap_variable_checks")
+    if entry is None or entry[0] is not token:
+        entry = meta["marsflap_variable_checks"] = (token, {})
+    return entry[1]
 
 
 def input_sources(system):
