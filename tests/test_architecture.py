@@ -307,3 +307,19 @@ def test_api_is_re_exports_only_with_a_complete_all():
                  "size_design", "HoverVehicle"):
         assert name in api.__all__, name
     assert "np" not in public and "math" not in public
+
+
+def test_api_exports_every_entry_point_class():
+    """Every class pyproject.toml registers as an OpenMDAO plugin (component, group, driver, surrogate
+    model) is in marsflap.api.__all__, as the same object."""
+    import importlib
+    import tomllib
+
+    import marsflap.api as api
+    project = tomllib.loads((SRC.parents[1] / "pyproject.toml").read_text())["project"]["entry-points"]
+    targets = [t for group, entries in project.items() if group.startswith("openmdao_") for t in entries.values()]
+    assert len(targets) > 20
+    for target in targets:
+        module, name = target.split(":")
+        assert name in api.__all__, f"{target} is an entry point but not in marsflap.api.__all__"
+        assert getattr(api, name) is getattr(importlib.import_module(module), name), target

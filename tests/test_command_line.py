@@ -14,12 +14,21 @@ def test_parse_mass_units(text, kg):
     assert parse_mass(text) == pytest.approx(kg)
 
 
-@pytest.mark.parametrize("text, match", [("10lb", "unit 'lb'"), ("-1g", "positive"), ("abc", "not a number"),
-                                         ("nang", "not a number|positive"),
+@pytest.mark.parametrize("text, match", [("10lb", "unit 'lb'"), ("abc", "not a number"),
+                                         ("nang", "not a number|finite"),
                                          ("2", "mass 2: give a unit, e.g. 2g or 2kg")])
 def test_parse_mass_errors(text, match):
     with pytest.raises(argparse.ArgumentTypeError, match=match):
         parse_mass(text)
+
+
+def test_parse_mass_leaves_the_range_to_the_model(capsys):
+    """The parser reads a mass; its range is checked once, where it enters the model (the variable
+    table's [1 mg, 1 t]), so a negative or zero mass gets the same one line as a too large one."""
+    assert parse_mass("-1g") == pytest.approx(-1e-3)
+    assert main(["size", "--mass=-1g"]) == 2
+    assert capsys.readouterr().err.strip() == ("marsflap size: error: mass = -0.001 kg (node 0) is outside the "
+                                               "allowed range [1e-06, 1000] kg")
 
 
 def test_size_json_has_unit_named_keys(capsys):
