@@ -30,6 +30,7 @@ from ..components.wing_geometry import WingGeometry
 from ..components.wing_lift import WingLift
 from ..physics.atmosphere import PRESETS, check_preset
 from ..surrogate.registry import DEFAULT_MODEL, MODELS
+from ..variables import VARIABLES
 
 
 class NamedFailureNewtonSolver(om.NewtonSolver):
@@ -205,7 +206,5 @@ class HoverSizing(om.Group):
                                                 mode=self.options["domain_check"],
                                                 k_convention=self.options["k_convention"]),
                            promotes=["*"])
-        self.set_input_defaults("mass", np.full(n, 0.01), units="kg")
-        self.set_input_defaults("aspect_ratio", np.full(n, 4.0))
-        self.set_input_defaults("reduced_frequency", np.full(n, 0.2))
-        self.set_input_defaults("mach_max", np.full(n, 0.1))
+        for name in ("mass", "aspect_ratio", "reduced_frequency", "mach_max"):   # the variable table's defaults
+            self.set_input_defaults(name, np.full(n, VARIABLES[name].default), units=VARIABLES[name].units)

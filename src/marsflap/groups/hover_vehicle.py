@@ -19,7 +19,7 @@ from ..components.local_mach import LocalMach
 from ..physics import inertial_power as ip
 from ..physics.power import POWER_MODEL_DEFAULT, POWER_MODELS
 from ..surrogate.registry import missing_output_message
-from ..variables import report_keys
+from ..variables import VARIABLES, report_keys
 from .hover_sizing import HoverSizing, declare_sizing_options
 from ..components.waveform_options import declare_waveform_options
 
@@ -141,7 +141,7 @@ class HoverVehicle(om.Group):
         self.add_subsystem("local_mach", LocalMach(num_nodes=n, kappa=o["kappa"], delta=o["delta"],
                                                    pitch_amplitude=o["pitch_amplitude"]),
                            promotes=["*"])
-        self.set_input_defaults("mass", np.full(n, 0.01), units="kg")
+        self.set_input_defaults("mass", np.full(n, VARIABLES["mass"].default), units=VARIABLES["mass"].units)
 
 
 def _phase_harmonics(name):
