@@ -21,19 +21,16 @@ import numpy as np
 import openmdao.api as om
 
 from .._openmdao_compat import DOEDriverHooks, driver_problem, model_vectors
+from ..variables import report_units
 
-#: outputs a DOE records and reads back: promoted name -> units (None for dimensionless)
-SIZING_COLUMNS = {
-    "Re": None, "CL": None, "c": "m", "R": "m", "S": "m**2", "c_root": "m", "f": "Hz", "Phi": "deg",
-    "U_ref": "m/s", "U_tip": "m/s", "k_actual": None, "rho": "kg/m**3", "mu": "Pa*s", "g": "m/s**2",
-    "out_of_domain": None,
-}
-POWER_COLUMNS = {
-    "P_inertial": "W", "P_aero": "W", "P_total": "W", "P_specific": "W/kg", "P_flexible": "W",
-    "P_flexible_specific": "W/kg", "flight_time": "min", "flight_time_flexible": "min", "payload": "kg",
-}
+#: outputs a DOE records and reads back: promoted name -> units (None for dimensionless), the variable
+#: table's report units
+SIZING_COLUMNS = report_units(("Re", "CL", "c", "R", "S", "c_root", "f", "Phi", "U_ref", "U_tip", "k_actual", "rho",
+                               "mu", "g", "out_of_domain"))
+POWER_COLUMNS = report_units(("P_inertial", "P_aero", "P_total", "P_specific", "P_flexible", "P_flexible_specific",
+                              "flight_time", "flight_time_flexible", "payload"))
 #: design inputs of a case: promoted name -> units
-INPUT_COLUMNS = {"mass": "kg", "aspect_ratio": None, "reduced_frequency": None}
+INPUT_COLUMNS = report_units(("mass", "aspect_ratio", "reduced_frequency"))
 FAMILY_OUTPUTS = {**SIZING_COLUMNS, **POWER_COLUMNS}
 
 
@@ -113,7 +110,7 @@ def vehicle_problem(num_nodes=1, model="vehicle", atmosphere="mars-paper", domai
                     k_convention="paper", name=None, battery_fraction=0.5, **options):
     """A set-up-ready Problem with the vehicle (``model='vehicle'``: sizing + power + endurance) or the
     sizing alone (``'sizing'``) promoted to the top as subsystem ``vehicle``."""
-    from ..groups.problem import build_problem
+    from ..problems import build_problem
     if model not in ("vehicle", "sizing"):
         raise ValueError(f"model = {model!r} is unknown; allowed: 'vehicle', 'sizing'")
     defaults = {"battery_fraction": np.full(num_nodes, float(battery_fraction))} if model == "vehicle" else None
@@ -195,7 +192,7 @@ def solve_vectorised(cases, model="vehicle", domain_check="raise", extra_inputs=
     the columns are those of :func:`read_doe` (``success`` all True: one failing design fails the
     whole vectorised solve, unlike the DOE).  ``extra_inputs``: {promoted input: value in SI units}
     set after the cases (e.g. ``{'mach_max': 0.04}``)."""
-    from ..groups.problem import set_inputs
+    from ..problems import set_inputs
     _check_cases(cases)
     n = len(cases)
     prob = vehicle_problem(n, model=model, domain_check=domain_check, **problem_options)

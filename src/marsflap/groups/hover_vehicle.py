@@ -19,6 +19,7 @@ from ..components.local_mach import LocalMach
 from ..physics import inertial_power as ip
 from ..physics.power import POWER_MODEL_DEFAULT, POWER_MODELS
 from ..surrogate.registry import missing_output_message
+from ..variables import VARIABLES, report_keys
 from .hover_sizing import HoverSizing, declare_sizing_options
 from ..components.waveform_options import declare_waveform_options
 
@@ -140,7 +141,7 @@ class HoverVehicle(om.Group):
         self.add_subsystem("local_mach", LocalMach(num_nodes=n, kappa=o["kappa"], delta=o["delta"],
                                                    pitch_amplitude=o["pitch_amplitude"]),
                            promotes=["*"])
-        self.set_input_defaults("mass", np.full(n, 0.01), units="kg")
+        self.set_input_defaults("mass", np.full(n, VARIABLES["mass"].default), units=VARIABLES["mass"].units)
 
 
 def _phase_harmonics(name):
@@ -154,20 +155,10 @@ def _phase_harmonics(name):
     return load_phase_model(name).n_harmonics
 
 
-#: CLI keys of :func:`power_report`: key -> (promoted variable, units)
-POWER_REPORT_KEYS = {
-    "P_inertial_W": ("P_inertial", "W"),
-    "P_aero_W": ("P_aero", "W"),
-    "P_total_W": ("P_total", "W"),
-    "P_specific_W_per_kg": ("P_specific", "W/kg"),
-    "P_flexible_W": ("P_flexible", "W"),
-    "P_flexible_specific_W_per_kg": ("P_flexible_specific", "W/kg"),
-    "flight_time_min": ("flight_time", "min"),
-    "flight_time_flexible_min": ("flight_time_flexible", "min"),
-    "payload_kg": ("payload", "kg"),
-    "battery_fraction": ("battery_fraction", None),
-    "local_mach_max": ("local_mach_max", None),
-}
+#: CLI keys of :func:`power_report`: key -> (promoted variable, units), from the variable table
+POWER_REPORT_KEYS = report_keys(("P_inertial", "P_aero", "P_total", "P_specific", "P_flexible", "P_flexible_specific",
+                                 "flight_time", "flight_time_flexible", "payload", "battery_fraction",
+                                 "local_mach_max"))
 
 
 def power_report(source, prefix=""):
@@ -211,12 +202,11 @@ def inertia_report(prob, prefix=""):
              "rigid_body_over_paper": float(r / p)} for p, r in zip(out["paper"], out["rigid-body"])]
 
 
-def solve_hover_vehicle(mass, aspect_ratio, reduced_frequency, battery_fraction=0.5, **options):
-    """Build, set up and run a Problem holding one :class:`HoverVehicle` promoted to the top, over the
-    broadcast designs (mass in kg).  ``options`` go to HoverVehicle.  Returns the run Problem."""
-    mass, aspect_ratio, reduced_frequency, battery_fraction = (
-        np.atleast_1d(a).astype(float) for a in
-        np.broadcast_arrays(mass, aspect_ratio, reduced_frequency, battery_fraction))
-    from .problem import solve_problem       # problem.py builds every marsflap model, this one included
-    return solve_problem("vehicle", dict(mass=mass, aspect_ratio=aspect_ratio, reduced_frequency=reduced_frequency,
-                                         battery_fraction=battery_fraction), len(mass), **options)
+def __getattr__(name):
+    """``solve_hover_vehicle``, a deprecated alias of :func:`marsflap.problems.solve_hover_vehicle`
+    (building and solving problems lives above the groups) that ``runs/`` scripts still import from
+    here; it goes when none does."""
+    if name == "solve_hover_vehicle":
+        from ..problems import solve_hover_vehicle
+        return solve_hover_vehicle
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
