@@ -23,8 +23,8 @@ os.environ.setdefault("OPENMDAO_REPORTS", "0")
 
 from marsflap.explore.doe import read_doe, run_doe, solve_vectorised, vehicle_problem  # noqa: E402
 from marsflap.explore.optimise import build_design_problem, finite_difference_check  # noqa: E402
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "runs"))  # runs/_common.py
-from _common import machine_info, run_context, write_json  # noqa: E402
+from marsflap.campaign.run_outputs import machine_info, write_json  # noqa: E402
+from _common import run_context  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 CASES = [{"mass": m, "aspect_ratio": ar, "reduced_frequency": k}

@@ -21,8 +21,8 @@ os.environ.setdefault("OPENMDAO_REPORTS", "0")
 
 import numpy as np  # noqa: E402
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "runs"))  # runs/_common.py
-from _common import machine_info, run_context, write_json  # noqa: E402
+from marsflap.campaign.run_outputs import machine_info, write_json  # noqa: E402
+from _common import run_context  # noqa: E402
 from marsflap.groups.problem import build_problem, newton_iterations, set_inputs  # noqa: E402
 
 HERE = Path(__file__).resolve().parent

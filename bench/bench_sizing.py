@@ -33,20 +33,15 @@ for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import numpy as np  # noqa: E402
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "runs"))  # runs/_common.py
-from _common import machine_info, run_context, write_json  # noqa: E402
+from marsflap.campaign.run_outputs import machine_info, write_json  # noqa: E402
+from _common import run_context  # noqa: E402
+from marsflap.explore.design_box import design_box  # noqa: E402
 from marsflap.physics import atmosphere as atm  # noqa: E402
 from marsflap.physics.wing import explicit_reynolds, tip_speed, wing_geometry, wing_lift  # noqa: E402
 from marsflap.surrogate.registry import load_ensemble  # noqa: E402
 
 TOL = 1e-10          # on 2<L>/W - 1, as HoverSizing's Newton (atol)
 HERE = Path(__file__).resolve().parent
-
-
-def design_box(n, seed=20261213):
-    """n random designs: mass log-uniform 1 g-1 kg, AR uniform 2-6, k uniform 0.2-0.6."""
-    rng = np.random.default_rng(seed)
-    return (10.0 ** rng.uniform(-3.0, 0.0, n), rng.uniform(2.0, 6.0, n), rng.uniform(0.2, 0.6, n))
 
 
 def mars():

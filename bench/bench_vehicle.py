@@ -40,10 +40,9 @@ for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 import numpy as np  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
-sys.path.insert(0, str(HERE.parents[0] / "runs"))  # runs/_common.py
-from _common import machine_info, run_context, write_json  # noqa: E402
-from bench_sizing import design_box  # noqa: E402
+from marsflap.campaign.run_outputs import machine_info, write_json  # noqa: E402
+from _common import run_context  # noqa: E402
+from marsflap.explore.design_box import design_box  # noqa: E402
 
 POWER_INPUTS = ("mass", "wing_mass_fraction", "f", "Phi", "R", "c_root", "rho", "U_ref", "S", "c",
                 "CM_flap_harmonics", "CM_pitch_harmonics")

@@ -27,9 +27,8 @@ import json
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from _common import relative_path  # noqa: E402
+from marsflap.campaign.run_outputs import relative_path  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 STUDIES = REPO / "runs" / "results" / "resolution_study"

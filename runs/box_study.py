@@ -26,9 +26,8 @@ import sys
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from _common import parse_stop_at  # noqa: E402
+from marsflap.campaign.batch import parse_stop_at  # noqa: E402
 
 CENTRE = (4.0, 0.4, 1225.0)
 CORNERS = [(ar, k, re) for k in (0.6, 0.2) for re in (100.0, 15000.0) for ar in (2.0, 6.0)]

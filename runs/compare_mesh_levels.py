@@ -21,8 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))  # runs/_common.py: run-script tooling
-from _common import relative_path  # noqa: E402
+from marsflap.campaign.run_outputs import relative_path  # noqa: E402
 from marsflap.surrogate.dataset import Dataset
 
 HERE = Path(__file__).resolve().parent

@@ -23,8 +23,7 @@ os.environ.setdefault("OPENMDAO_REPORTS", "0")
 
 import numpy as np  # noqa: E402
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import write_csv  # noqa: E402
+from marsflap.campaign.run_outputs import write_csv  # noqa: E402
 from marsflap.api import size_design  # noqa: E402
 from marsflap.physics.power import POWER_MODELS  # noqa: E402
 from marsflap.surrogate.registry import describe  # noqa: E402

@@ -26,8 +26,7 @@ import numpy as np  # noqa: E402
 
 from marsflap.physics.animals import ANIMALS, animal_parameters  # noqa: E402
 from marsflap.explore.doe import solve_vectorised  # noqa: E402
-sys.path.insert(0, str(Path(__file__).resolve().parent))  # runs/_common.py: run-script tooling
-from _common import output_dir, write_csv  # noqa: E402
+from marsflap.campaign.run_outputs import output_dir, write_csv  # noqa: E402
 
 PAPER_MASSES_KG = (1e-3, 1e-2, 1e-1, 1.0)
 PAPER_ASPECT_RATIOS = (2.0, 4.0, 6.0)

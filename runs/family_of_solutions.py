@@ -22,8 +22,7 @@ os.environ.setdefault("OPENMDAO_REPORTS", "0")
 import numpy as np  # noqa: E402
 
 from marsflap.explore.doe import FAMILY_OUTPUTS, family_cases, read_doe, run_doe, solve_vectorised  # noqa: E402
-sys.path.insert(0, str(Path(__file__).resolve().parent))  # runs/_common.py: run-script tooling
-from _common import output_dir, write_csv, write_json  # noqa: E402
+from marsflap.campaign.run_outputs import output_dir, write_csv, write_json  # noqa: E402
 
 #: the insect-regime limits drawn on the figure (section 3.1 of the paper): Re of insects <~ 10^4,
 #: and a flapping amplitude of at most 90 deg (eq. 13 with a 180-deg stroke)

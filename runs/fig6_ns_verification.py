@@ -42,8 +42,9 @@ os.environ.setdefault("OPENMDAO_REPORTS", "0")
 import numpy as np  # noqa: E402
 
 from marsflap.api import size_design  # noqa: E402
-sys.path.insert(0, str(Path(__file__).resolve().parent))  # runs/_common.py: run-script tooling
-from _common import git_commit, parse_stop_at, relative_path  # noqa: E402
+from _common import git_commit  # noqa: E402
+from marsflap.campaign.batch import parse_stop_at  # noqa: E402
+from marsflap.campaign.run_outputs import relative_path  # noqa: E402
 from marsflap.cfd.settings import LEVELS  # noqa: E402
 from marsflap.surrogate import registry  # noqa: E402
 from marsflap.surrogate.build import train_model  # noqa: E402

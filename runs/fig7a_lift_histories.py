@@ -30,8 +30,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import save_figure, write_csv  # noqa: E402
+from marsflap.campaign.run_outputs import save_figure, write_csv  # noqa: E402
 from marsflap.api import size_design  # noqa: E402
 from marsflap.physics import moment_harmonics as mh  # noqa: E402
 from marsflap.surrogate.phase_model import load_phase_model  # noqa: E402

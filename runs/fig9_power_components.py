@@ -12,7 +12,6 @@ Writes fig9_power_components.png and fig9_power_components.csv to OUT.
 import csv
 import itertools
 import os
-import sys
 from pathlib import Path
 
 os.environ.setdefault("OPENMDAO_REPORTS", "0")
@@ -23,8 +22,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))  # runs/_common.py: run-script tooling
-from _common import figure_script_args, save_figure  # noqa: E402
+from marsflap.campaign.run_outputs import figure_script_args, save_figure  # noqa: E402
 from marsflap.groups.hover_vehicle import solve_hover_vehicle  # noqa: E402
 from marsflap.surrogate.registry import model_label  # noqa: E402
 

@@ -20,7 +20,6 @@ actuator_doe.csv, required_specific_power.csv, comparison.csv and summary.json t
 
 import argparse
 import os
-import sys
 import time
 from pathlib import Path
 
@@ -36,8 +35,7 @@ from matplotlib.patches import Rectangle  # noqa: E402
 
 from marsflap.explore import mission as ms  # noqa: E402
 from marsflap.explore import mission_optimise as mo  # noqa: E402
-sys.path.insert(0, str(Path(__file__).resolve().parent))  # runs/_common.py: run-script tooling
-from _common import write_csv, write_json  # noqa: E402
+from marsflap.campaign.run_outputs import write_csv, write_json  # noqa: E402
 from marsflap.physics import mass_budget as mb  # noqa: E402
 
 NAME = "mission_feasibility"

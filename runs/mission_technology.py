@@ -14,7 +14,6 @@ tornado.csv, summary.json and summary.md to OUT.
 
 import argparse
 import os
-import sys
 import time
 from pathlib import Path
 
@@ -27,8 +26,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.colors import LogNorm  # noqa: E402
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))  # runs/_common.py: run-script tooling
-from _common import run_context, write_csv, write_json  # noqa: E402
+from _common import run_context  # noqa: E402
+from marsflap.campaign.run_outputs import write_csv, write_json  # noqa: E402
 from marsflap.explore import mission as ms  # noqa: E402
 from marsflap.explore import mission_optimise as mo  # noqa: E402
 from marsflap.explore import mission_technology as mt  # noqa: E402

@@ -23,8 +23,8 @@ from pathlib import Path
 
 os.environ.setdefault("OPENMDAO_REPORTS", "0")
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))  # runs/_common.py: run-script tooling
-from _common import git_commit, parse_stop_at  # noqa: E402,F401
+from _common import git_commit  # noqa: E402
+from marsflap.campaign.batch import parse_stop_at  # noqa: E402
 from marsflap.cfd.settings import LEVELS, recorded_level  # noqa: E402
 from marsflap.campaign.database import run_ns_database  # noqa: E402
 

@@ -28,8 +28,7 @@ import numpy as np  # noqa: E402
 from marsflap.campaign.batch import Case, max_concurrency, run_batch  # noqa: E402
 from marsflap.campaign.designs import designs_from_cases  # noqa: E402
 from marsflap.campaign.records import flat_results  # noqa: E402
-sys.path.insert(0, str(Path(__file__).resolve().parent))  # runs/_common.py: run-script tooling
-from _common import machine_info, output_dir, write_csv, write_json  # noqa: E402,F401
+from marsflap.campaign.run_outputs import machine_info, output_dir, write_csv, write_json  # noqa: E402
 from marsflap.cfd.settings import LEVELS, RunSettings  # noqa: E402
 
 MASSES_KG = (1e-3, 1e-2, 1e-1, 1.0)

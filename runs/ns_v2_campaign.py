@@ -34,9 +34,9 @@ from importlib import import_module
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
 
-from _common import git_commit, parse_stop_at  # noqa: E402
+from _common import git_commit  # noqa: E402
+from marsflap.campaign.batch import parse_stop_at  # noqa: E402
 from marsflap.surrogate import registry  # noqa: E402
 
 ROOT = HERE.parent

@@ -33,8 +33,7 @@ from marsflap.explore.design_limits import MACH_LIMIT_DEFAULT, MACH_MIN_DEFAULT,
 from marsflap.explore.grid_check import brute_force, compare_with_grid  # noqa: E402
 from marsflap.explore.optimise import (build_design_problem, finite_difference_check, non_dominated,  # noqa: E402
                                        pareto_front, run_design)
-sys.path.insert(0, str(Path(__file__).resolve().parent))  # runs/_common.py: run-script tooling
-from _common import machine_info, output_dir, write_csv, write_json  # noqa: E402
+from marsflap.campaign.run_outputs import machine_info, output_dir, write_csv, write_json  # noqa: E402
 from marsflap.physics.power import BATTERY_SPECIFIC_ENERGY_DEFAULT, flight_time  # noqa: E402
 
 #: the free tip Mach number's bounds; the grid takes the lowest feasible M in them at each (AR, k)

@@ -17,7 +17,6 @@ summary.md to OUT (``--timing``: timing.json only).
 import argparse
 import csv
 import os
-import sys
 import time
 from pathlib import Path
 
@@ -29,8 +28,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))  # runs/_common.py: run-script tooling
-from _common import machine_info, run_context, write_csv, write_json  # noqa: E402
+from marsflap.campaign.run_outputs import machine_info, write_csv, write_json  # noqa: E402
+from _common import run_context  # noqa: E402
 from marsflap.explore import system_analysis as sa  # noqa: E402
 from marsflap.surrogate.registry import model_label  # noqa: E402
 

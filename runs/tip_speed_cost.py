@@ -28,8 +28,7 @@ from marsflap.explore.design_limits import MACH_LIMIT_DEFAULT, MACH_MIN_DEFAULT,
 from marsflap.explore.grid_check import brute_force, compare_with_grid  # noqa: E402
 from marsflap.explore.optimise import build_design_problem, run_design  # noqa: E402
 from marsflap.surrogate.registry import describe  # noqa: E402
-sys.path.insert(0, str(Path(__file__).resolve().parent))  # runs/_common.py: run-script tooling
-from _common import write_csv, write_json  # noqa: E402
+from marsflap.campaign.run_outputs import write_csv, write_json  # noqa: E402
 
 NAME = "tip_speed_cost"
 KEYS = ("aspect_ratio", "reduced_frequency", "mach_max", "R_m", "f_Hz", "Phi_deg", "Re", "P_total_W",

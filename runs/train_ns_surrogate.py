@@ -45,8 +45,7 @@ from pathlib import Path
 
 os.environ.setdefault("OPENMDAO_REPORTS", "0")
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))  # runs/_common.py: run-script tooling
-from _common import relative_path  # noqa: E402
+from marsflap.campaign.run_outputs import relative_path  # noqa: E402
 from marsflap.surrogate.build import train_model  # noqa: E402
 from marsflap.surrogate.dataset import Dataset  # noqa: E402
 from marsflap.campaign.database import AVERAGING, dataset_from_records, load_records  # noqa: E402

@@ -1,15 +1,20 @@
 """The one runner of a batch of Navier-Stokes cases, with a serial, MPI or Dask executor.
 
-A batch is a list of :class:`Case` (case id, :class:`~marsflap.cfd.design.FlappingDesign`,
-campaign coordinates).  :func:`run_batch` keeps one schema-2 record per case in ``records_dir``
-(:mod:`.records`) and is resumable:
+A batch (a study: resolution ladders, validations, the training grid, Fig. 6) is a plan, a list of
+:class:`Case` (case id, :class:`~marsflap.cfd.design.FlappingDesign`, run settings -- the batch's
+unless the case has its own -- and campaign coordinates).  :func:`run_batch` keeps one schema-2
+record per case in ``records_dir`` (:mod:`.records`) and is resumable:
 
-* a case whose record exists with the same run settings is read back, not rerun (also when its
-  case directory is gone: another machine, a clean clone); a failed one is rerun only with
-  ``retry_failed``;
+* a case whose record exists with the same run settings (``match='settings'``) or the same case
+  directory name, i.e. the same design and settings (``match='case_dir'``), is read back, not rerun
+  (also when its case directory is gone: another machine, a clean clone); a failed one is rerun only
+  with ``retry_failed``;
 * every other case is written (:func:`marsflap.cfd.case.write_case`) and run
-  (:func:`marsflap.cfd.runner.run_case`, which itself reads a finished case directory back);
-  a failed case is recorded with its error and the batch goes on;
+  (:func:`marsflap.cfd.runner.run_case`, which itself reads a finished case directory back),
+  ``extras(case_dir)`` (a module-level function, for Dask and MPI) adds results of its own
+  (kept in the record's ``extra``), non-finite values are left out (a record is strict JSON: a
+  case without a vehicle weight has no lift-to-weight); a failed case is recorded with its error
+  and the batch goes on;
 * ``stop_at`` (a ``time.time()``, serial executor only: Dask and MPI get every case at once):
   cases not started by then get no record and are counted as not run; ``limit``: at most that
   many cases are run this call.
@@ -32,6 +37,8 @@ the one store, is the honest shape; the NS check inside an OpenMDAO model stays 
 from __future__ import annotations
 
 import dataclasses
+import datetime
+import math
 import os
 import time
 from pathlib import Path
@@ -45,13 +52,26 @@ _MPI_HINT = "install the ns-mpi extra: pip install 'marsflap[ns-mpi]' (mpi4py)"
 
 @dataclasses.dataclass
 class Case:
-    """One NS case of a batch: its record name, its design and the campaign's coordinates."""
+    """One NS case of a batch: its record name, its design, the campaign's coordinates and its run
+    settings (None: the batch's)."""
     case_id: str
     design: object                    #: marsflap.cfd.design.FlappingDesign
     point: dict = dataclasses.field(default_factory=dict)
+    settings: object = None           #: marsflap.cfd.settings.RunSettings, or None
+
+    def case_dir(self, cases_dir, settings=None):
+        """The case directory under ``cases_dir`` (named from the design and the settings)."""
+        st = self.settings if self.settings is not None else settings
+        return Path(cases_dir) / self.design.case_name(st.identity())
 
 
-def ns_case_task(design_dict, settings_dict, case_dir, n_procs=1, wall_time_limit=3600.0):
+def _finite(results):
+    """The results without non-finite numbers (a record is strict JSON)."""
+    return {k: v for k, v in results.items()
+            if k != "log" and not (isinstance(v, float) and not math.isfinite(v))}
+
+
+def ns_case_task(design_dict, settings_dict, case_dir, n_procs=1, wall_time_limit=3600.0, extras=None):
     """Write and run one case (on whatever process the executor picks); never raises for a failed
     case.  Returns {results (None when it failed), error, solver_version, start, end, worker_pid}."""
     from marsflap.cfd.case import write_case
@@ -64,7 +84,9 @@ def ns_case_task(design_dict, settings_dict, case_dir, n_procs=1, wall_time_limi
         write_case(FlappingDesign.from_dict(design_dict), case_dir, RunSettings(**settings_dict),
                    n_procs=n_procs)
         res = run_case(case_dir, n_procs=n_procs, wall_time_limit=wall_time_limit)
-        out["results"] = {k: v for k, v in res.items() if k != "log"}
+        if extras is not None:
+            res = {**res, **extras(case_dir)}
+        out["results"] = _finite(res)
         out["solver_version"] = rec_mod.solver_version(case_dir)
     except Exception as exc:      # recorded, not raised: the batch goes on
         out["error"] = f"{type(exc).__name__}: {exc}"
@@ -168,13 +190,40 @@ def record_path(records_dir, case_id):
     return Path(records_dir) / f"{case_id}.json"
 
 
+MATCHES = ("settings", "case_dir")
+
+
+def _is_current(old, case, settings, match):
+    """Whether a recorded case answers for ``case`` at ``settings`` (see the module docstring)."""
+    if old is None or old["status"] == "not_run":
+        return False
+    if match == "case_dir":
+        return old["case_dir"] == case.case_dir(".", settings).name
+    return rec_mod.same_settings(old["settings"], settings)
+
+
+def recorded(cases, settings, records_dir, match="settings"):
+    """{case_id: record} of the cases whose record in ``records_dir`` answers for them (what
+    :func:`run_batch` would read back, failed ones included), in plan order; creates nothing."""
+    out = {}
+    for c in cases:
+        path = record_path(records_dir, c.case_id)
+        old = rec_mod.read_record(path) if path.exists() else None
+        if _is_current(old, c, c.settings if c.settings is not None else settings, match):
+            out[c.case_id] = old
+    return out
+
+
 def run_batch(cases, settings, cases_dir, records_dir, executor="serial", n_procs=1,
               wall_time_limit=3600.0, retry_failed=False, limit=None, stop_at=None,
-              on_record=None, progress=True, desc="NS cases", **executor_options):
+              on_record=None, progress=True, desc="NS cases", match="settings", extras=None,
+              on_update=None, **executor_options):
     """Run (or resume) NS cases; returns ``(records, summary)``: ``records`` {case_id: record} of
-    every case that has one, ``summary`` counts (read_back, ran, succeeded, failed, not_run,
-    skipped_failed, pending).  ``on_record(case_id, record)`` is called after each case that ran,
-    after its record is written (data sets, commits)."""
+    every case that has one (in plan order), ``summary`` counts (read_back, ran, succeeded, failed,
+    not_run, skipped_failed, pending) and ``ran_ids`` (the cases run this call).
+    ``settings``: the run settings of every case without its own (None when each has them).
+    ``on_record(case_id, record)`` is called after each case that ran, after its record is written
+    (data sets, commits); ``on_update(records)`` then too, with every record so far (summaries)."""
     cases = list(cases)
     if not cases:
         raise ValueError("no NS cases to run")
@@ -185,17 +234,23 @@ def run_batch(cases, settings, cases_dir, records_dir, executor="serial", n_proc
         raise ValueError(f"n_procs = {n_procs!r} must be an integer >= 1")
     if limit is not None and limit < 0:
         raise ValueError(f"limit = {limit} must be >= 0")
-    settings.check()
+    if match not in MATCHES:
+        raise ValueError(f"match = {match!r} is unknown; allowed: {', '.join(MATCHES)}")
+    if settings is None and any(c.settings is None for c in cases):
+        raise ValueError("settings = None needs every case to carry its own settings")
+    for st in {id(s): s for s in [settings, *(c.settings for c in cases)] if s is not None}.values():
+        st.check()
     cases_dir, records_dir = Path(cases_dir).resolve(), Path(records_dir).resolve()
     cases_dir.mkdir(parents=True, exist_ok=True)
     records_dir.mkdir(parents=True, exist_ok=True)
     out, to_run, summary = {}, [], {"read_back": 0, "ran": 0, "succeeded": 0, "failed": 0,
                                      "not_run": 0, "skipped_failed": []}
+    ran_ids = []
     for c in cases:
+        st = c.settings if c.settings is not None else settings
         path = record_path(records_dir, c.case_id)
         old = rec_mod.read_record(path) if path.exists() else None
-        if old is not None and old["status"] != "not_run" and rec_mod.same_settings(old["settings"],
-                                                                                     settings):
+        if _is_current(old, c, st, match):
             if old["status"] == "done" or not retry_failed:
                 out[c.case_id] = old
                 summary["read_back"] += old["status"] == "done"
@@ -204,13 +259,15 @@ def run_batch(cases, settings, cases_dir, records_dir, executor="serial", n_proc
                 continue
         to_run.append(c)
     summary["pending"] = len(to_run)
+    summary["ran_ids"] = ran_ids
     if limit is not None:
         to_run = to_run[:limit]
     if not to_run:
         return out, summary
-    args = [(c.design.to_dict(), settings.to_dict(),
-             str(cases_dir / c.design.case_name(settings.identity())), n_procs,
-             float(wall_time_limit)) for c in to_run]
+    order = {c.case_id: i for i, c in enumerate(cases)}
+    sett = [c.settings if c.settings is not None else settings for c in to_run]
+    args = [(c.design.to_dict(), st.to_dict(), str(c.case_dir(cases_dir, st)), n_procs,
+             float(wall_time_limit), extras) for c, st in zip(to_run, sett)]
     stop = (lambda: time.time() > stop_at) if stop_at is not None else None
     bar = None
     if progress:
@@ -220,13 +277,15 @@ def run_batch(cases, settings, cases_dir, records_dir, executor="serial", n_proc
     try:
         for i, value in ex.map_unordered(ns_case_task, args, stop):
             c = to_run[i]
-            rec = rec_mod.make_record(c.case_id, c.design, settings, args[i][2], value["results"],
+            rec = rec_mod.make_record(c.case_id, c.design, sett[i], args[i][2], value["results"],
                                       value["error"], point=c.point,
                                       solver_ver=value.get("solver_version", ""))
             rec["cost"].update(started=value.get("start"), ended=value.get("end"),
                                worker_pid=value.get("worker_pid"))
             rec_mod.write_record(record_path(records_dir, c.case_id), rec)
             out[c.case_id] = rec
+            out = dict(sorted(out.items(), key=lambda kv: order[kv[0]]))
+            ran_ids.append(c.case_id)
             summary["ran"] += 1
             summary["succeeded" if rec["status"] == "done" else "failed"] += 1
             if bar is not None:
@@ -236,6 +295,8 @@ def run_batch(cases, settings, cases_dir, records_dir, executor="serial", n_proc
                 bar.update(1)
             if on_record is not None:
                 on_record(c.case_id, rec)
+            if on_update is not None:
+                on_update(out)
     finally:
         ex.close()
         if bar is not None:
@@ -255,3 +316,17 @@ def max_concurrency(spans):
         running += step
         best = max(best, running)
     return best
+
+
+def parse_stop_at(text):
+    """'HH:MM' (UTC, today) -> epoch seconds, the ``stop_at`` of a batch; None stays None."""
+    if text is None:
+        return None
+    try:
+        hh, mm = (int(x) for x in text.split(":"))
+        if not (0 <= hh < 24 and 0 <= mm < 60):
+            raise ValueError
+    except ValueError:
+        raise ValueError(f"stop-at = {text!r} must be a time of day HH:MM (UTC), 00:00 to 23:59") from None
+    now = datetime.datetime.now(datetime.timezone.utc)
+    return now.replace(hour=hh, minute=mm, second=0, microsecond=0).timestamp()

@@ -10,7 +10,8 @@
   vehicle mass of a grid case is a nominal one, m = rho U_ref^2 S / g (two wings at <CL> = 1
   carry it, eq. 1), so that its ``lift_to_weight`` equals ``CL`` -- it has no other meaning.
 * :func:`interleaved_order` / :func:`ordered_grid_cases`: the order in which a grid campaign runs.
-* :func:`designs_from_cases`: (mass, AR, k) cases sized by HoverSizing (one vectorised solve).
+* :func:`designs_from_cases`: (mass, AR, k) cases sized by HoverSizing (one vectorised solve);
+  :func:`sized_design`: one (mass, AR, k) design, by HoverSizing or at a fixed <CL> (the studies).
 """
 
 from __future__ import annotations
@@ -104,3 +105,49 @@ def designs_from_cases(cases, atmosphere="mars-paper", k_convention="paper"):
                                v["U_ref"][i], mass=c["mass"], g=v["g"][i],
                                label=f"m={c['mass'] * 1e3:g} g AR={c['aspect_ratio']:g} k={c['reduced_frequency']:g}")
             for i, c in enumerate(cases)]
+
+
+def sized_design(mass=0.01, aspect_ratio=4.0, k=0.2, fixed_cl=None, convention="paper"):
+    """(design, info) of one (mass, AR, k) design: the dimensional NS design and a dict of the sizing
+    outputs it was made from (Re, CL, c, R, S, f, Phi, U_ref, rho, mu, g, source, Phi_deg and the inputs).
+
+    ``fixed_cl`` None: sized by the sizing group (surrogate <CL>, Newton-solved lift = weight);
+    else sized with that <CL> through the same physics functions (eq. 8-14 of Pohly et al. 2021,
+    ``mars-paper`` atmosphere, M_max = 0.1), so that a study can pin its design independently of the
+    surrogate's current weights."""
+    import math
+    import os
+
+    if fixed_cl is None:
+        from marsflap.groups.problem import solve_problem
+
+        os.environ.setdefault("OPENMDAO_REPORTS", "0")
+        prob = solve_problem("sizing", {"mass": mass, "aspect_ratio": aspect_ratio, "reduced_frequency": k})
+        v = {n: float(prob.get_val(n)[0]) for n in
+             ("Re", "CL", "c", "R", "S", "f", "Phi", "U_ref", "rho", "mu", "g")}
+        v["source"] = "HoverSizing (surrogate)"
+    else:
+        o, _ = atmosphere.mars_paper(0.0)
+        _, u_ref = wing.tip_speed(MACH_MAX, float(o["a"]))
+        rho, mu, g = float(o["rho"]), float(o["mu"]), float(o["g"])
+        Re = wing.explicit_reynolds(mass, g, rho, mu, u_ref, aspect_ratio, fixed_cl)
+        geo = wing.wing_geometry(Re, mu, rho, u_ref, aspect_ratio)
+        Phi = wing.flap_amplitude(k, aspect_ratio, convention)
+        f = wing.flap_frequency(u_ref, Phi, geo["R2"])
+        v = {"Re": float(Re), "CL": float(fixed_cl), "c": float(geo["c"]), "R": float(geo["R"]),
+             "S": float(geo["S"]), "f": float(f), "Phi": float(Phi), "U_ref": u_ref,
+             "rho": rho, "mu": mu, "g": g, "source": f"physics functions with fixed <CL> = {fixed_cl}"}
+    v.update(mass=mass, aspect_ratio=aspect_ratio, k=k, Phi_deg=math.degrees(v["Phi"]))
+    d = design_from_sizing(v["c"], v["R"], v["f"], v["Phi"], v["rho"], v["mu"], v["U_ref"],
+                           mass=mass, g=v["g"],
+                           label=f"m={mass} kg AR={aspect_ratio} k={k} ({v['source']})")
+    return d, v
+
+
+def mass_for_reynolds(reynolds, aspect_ratio, k, fixed_cl=1.0):
+    """The mass whose fixed-<CL> design (:func:`sized_design`) has Reynolds number ``reynolds``
+    (eq. 10-12: L = W gives Re proportional to sqrt(m) at fixed <CL>, density, viscosity and U_ref)."""
+    if not (np.isfinite(reynolds) and reynolds > 0):
+        raise ValueError(f"Re = {reynolds!r} must be a positive finite Reynolds number")
+    _, ref = sized_design(0.01, aspect_ratio, k, fixed_cl=fixed_cl)
+    return 0.01 * (reynolds / ref["Re"]) ** 2
