@@ -24,14 +24,12 @@ import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent / "runs"))
 os.environ.setdefault("OPENMDAO_REPORTS", "0")
 
-from _common import sized_design  # noqa: E402
-
-from marsflap.cfd.case import write_case  # noqa: E402
+from marsflap.campaign.batch import Case, run_batch  # noqa: E402
+from marsflap.campaign.designs import sized_design  # noqa: E402
+from marsflap.campaign.records import flat_results  # noqa: E402
 from marsflap.cfd.settings import LEVELS, RunSettings  # noqa: E402
-from marsflap.cfd.runner import run_case  # noqa: E402
 
 RESULTS = HERE / "results"
 
@@ -45,12 +43,18 @@ def chosen_level():
     return RunSettings().level
 
 
-def one(design, settings, case, n_procs):
-    if case.exists():
-        shutil.rmtree(case)
-    write_case(design, case, settings, n_procs=n_procs)
+def one(design, settings, folder, n_procs):
+    """One fresh run (a benchmark times the solver: the folder's case and record are removed first)
+    through the one NS batch runner; a failed case raises."""
+    if folder.exists():
+        shutil.rmtree(folder)
     load = os.getloadavg()[0]
-    res = run_case(case, n_procs=n_procs, wall_time_limit=3000)
+    recs, _ = run_batch([Case(folder.name, design)], settings, folder / "cases", folder / "records",
+                        n_procs=n_procs, wall_time_limit=3000, progress=False)
+    rec = recs[folder.name]
+    if rec["status"] != "done":
+        raise RuntimeError(f"benchmark case {folder.name} failed: {rec['error']}")
+    res = flat_results(rec)
     return {"n_procs": n_procs, "cells": res["cells"], "n_periods": settings.n_periods,
             "steps": res["n_steps"], "steps_per_period": res["steps_per_period"],
             "mesh_s": res["mesh_s"], "solve_s": res["solve_s"], "wall_s": res["wall_s"],

@@ -11,7 +11,8 @@ is already done, so a new session simply runs this again:
 4. ``time``: maxCo 2 / 0.5 / 0.25 and a 5-period run at the centre on the baseline level;
 5. ``solver``: at the centre on the medium level (the v2 database's), the default solver settings
    rerun beside a looser pressure tolerance, one PISO corrector fewer and scotch decomposition
-   (``resolution_study.SOLVER_VARIANTS``): throughput against what each costs in <CL>.
+   (``marsflap.campaign.resolution_study.SOLVER_VARIANTS``); the plan is
+   ``marsflap.campaign.resolution_study.box_plan``: throughput against what each costs in <CL>.
 
 One NS job at a time (the studies run one after the other, each on ``--n-procs`` ranks).
 ``--stop-at HH:MM`` (UTC) starts no new study after that time; ``--dry-run`` prints the plan.
@@ -22,40 +23,16 @@ Then: python runs/box_convergence.py (the GCI table and figure).
 """
 
 import argparse
+import subprocess
 import sys
 import time
 from pathlib import Path
 
+from marsflap.campaign.batch import parse_stop_at
+from marsflap.campaign.resolution_study import BOX_PASSES as PASSES
+from marsflap.campaign.resolution_study import box_plan as plan
 
-from marsflap.campaign.batch import parse_stop_at  # noqa: E402
-
-CENTRE = (4.0, 0.4, 1225.0)
-CORNERS = [(ar, k, re) for k in (0.6, 0.2) for re in (100.0, 15000.0) for ar in (2.0, 6.0)]
-POINTS = [CENTRE, *CORNERS]
-PASSES = ("mesh", "edges", "extra", "time", "solver")
-
-
-def plan(passes=PASSES):
-    """[(pass, argv of resolution_study.main)] in the order they run."""
-    out = []
-    for name in passes:
-        if name not in PASSES:
-            raise ValueError(f"pass {name!r} is unknown; allowed: {', '.join(PASSES)}")
-        for ar, k, re in POINTS:
-            base = ["--Re", f"{re:g}", "--aspect-ratio", f"{ar:g}", "--k", f"{k:g}"]
-            if name == "mesh":
-                out.append((name, base + ["--parts", "mesh", "--levels", "coarse,medium,baseline,fine"]))
-            elif name == "edges" and ((ar, k, re) == CENTRE or (ar, k, re) == (2.0, 0.6, 100.0)):
-                out.append((name, base + ["--parts", "mesh", "--levels", "coarse,medium,baseline",
-                                          "--refinement", "edges"]))
-            elif name == "extra":
-                out.append((name, base + ["--parts", "mesh,extra", "--levels",
-                                          "coarse,medium,baseline,fine,extra-fine", "--wall-time-limit", "5400"]))
-            elif name == "time" and (ar, k, re) == CENTRE:
-                out.append((name, base + ["--parts", "time,periods", "--time-level", "baseline"]))
-            elif name == "solver" and (ar, k, re) == CENTRE:
-                out.append((name, base + ["--parts", "solver", "--solver-level", "medium"]))
-    return out
+STUDY = Path(__file__).resolve().parent / "resolution_study.py"
 
 
 def main(argv=None):
@@ -75,14 +52,13 @@ def main(argv=None):
         for name, study_argv in steps:
             print(f"{name:6s} python runs/resolution_study.py {' '.join(study_argv)}")
         return 0
-    from importlib import import_module
-    study = import_module("resolution_study")
     for name, study_argv in steps:
         if stop is not None and time.time() > stop:
             print(f"stop time {args.stop_at} reached: the remaining studies resume on the next run")
             return 0
         print(f"=== {time.strftime('%H:%M:%S')} {name}: {' '.join(study_argv)}", flush=True)
-        study.main(study_argv + ["--out", args.out, "--n-procs", str(args.n_procs), "--commit"])
+        subprocess.run([sys.executable, str(STUDY), *study_argv, "--out", args.out, "--n-procs",
+                        str(args.n_procs), "--commit"])
     return 0
 
 

@@ -30,13 +30,14 @@ import json
 import statistics
 import sys
 import time
-from importlib import import_module
+import subprocess
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 
 from _common import git_commit  # noqa: E402
 from marsflap.campaign.batch import parse_stop_at  # noqa: E402
+from marsflap.campaign.resolution_study import BOX_CENTRE, BOX_POINTS  # noqa: E402
 from marsflap.surrogate import registry  # noqa: E402
 
 ROOT = HERE.parent
@@ -62,20 +63,18 @@ def _records(directory, pattern="*.json"):
 
 def _box_records():
     """The box study's records of the stage this campaign runs (extra-fine and the time pass)."""
-    box = import_module("box_study")
     recs = []
-    for ar, k, re in box.POINTS:
+    for ar, k, re in BOX_POINTS:
         study = f"AR{ar:g}_k{k:g}_Re{re:g}"
         recs += _records(RESULTS / "resolution_study" / study / "cases", "mesh_extra-fine_*.json")
-        if (ar, k, re) == box.CENTRE:
+        if (ar, k, re) == BOX_CENTRE:
             recs += _records(RESULTS / "resolution_study" / study / "cases", "time_*.json")
             recs += _records(RESULTS / "resolution_study" / study / "cases", "periods_*.json")
-    return recs, len(box.POINTS) + 4
+    return recs, len(BOX_POINTS) + 4
 
 
 def _tuning_records():
-    box = import_module("box_study")
-    ar, k, re = box.CENTRE
+    ar, k, re = BOX_CENTRE
     study = f"AR{ar:g}_k{k:g}_Re{re:g}"
     return _records(RESULTS / "resolution_study" / study / "cases", "solver_*.json"), 4
 
@@ -172,7 +171,7 @@ def main(argv=None):
         module, stage_args = stage_argv(stage, args)
         print(f"=== {time.strftime('%H:%M:%S')} stage {stage}: python runs/{module}.py {' '.join(stage_args)}",
               flush=True)
-        rc = import_module(module).main(stage_args)
+        rc = subprocess.run([sys.executable, str(HERE / f"{module}.py"), *stage_args]).returncode
         write_progress(progress(), commit=not args.no_commit)
         if rc not in (0, None):
             print(f"stage {stage} returned {rc} (failed cases are recorded); going on", flush=True)

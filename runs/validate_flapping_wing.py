@@ -1,58 +1,13 @@
 """Validation of the OpenFOAM set-up on a hovering flapping wing: the model fruit-fly wing of
-Wu & Sun (2004).
+Wu & Sun (2004), J. Exp. Biol. 207:1137-1150 (typical case: SHF stroke of 150 deg, mid-stroke angle of
+attack 40 deg, symmetrical flips over 20 % of the period, Re 200).
 
-Publication (not produced here): J. H. Wu and M. Sun (2004), "Unsteady aerodynamic forces of a
-flapping wing", J. Exp. Biol. 207:1137-1150.  A model fruit-fly wing in hovering flapping
-motion, computed by numerically solving the Navier-Stokes equations.  Their Summary states the
-kinematics of their "typical case" in full:
-    * translation with the simple harmonic function (SHF) at the radius of the second moment of
-      area, stroke amplitude Phi = 150 deg (peak to peak), horizontal stroke plane;
-    * mid-stroke angle of attack alpha_m = 40 deg, constant between the flips;
-    * wing rotation over a duration dtau_r of 20 % of the wingbeat period, symmetrical
-      (centred on stroke reversal), angular velocity 0.5 omega0 (1 - cos 2 pi (tau - tau_r)/dtau_r);
-    * Re = 200 on the mean chord c and the reference velocity U, the mean translation velocity
-      at r2 (U = 2 Phi n r2), mean chord c as reference length and c/U as reference time;
-      coefficients on 0.5 rho U^2 S with S the area of one wing; lift: the vertical force
-      (horizontal stroke plane), as ours.
-Their cycle-mean lift coefficient of that case is ``REFERENCE["CL_mean"]`` below.  It is
-``None``: the number is NOT verified.  A search of the stored sources (session 5, issue 13
-item 4: the pages, docs, code and issues corpora and exact-string look-ups; the queries are in
-``REFERENCE["CL_mean_search"]``) found the Summary of Wu & Sun (2004) (TREC Genomics 2006 copy
-of J. Exp. Biol., dmice.ohsu.edu/trec-gen/data/2006/documents/jexpbio.zip), which gives the
-kinematics above and, in words, that "for a wing of given geometry with ut varying as the SHF,
-the aerodynamic force coefficients depended only on five non-dimensional parameters, i.e.
-Reynolds number (Re), stroke amplitude (Phi), mid-stroke angle of attack (alpha_m),
-non-dimensional duration of wing rotation (dtau_r) and rotation timing", and that "when Re was
-above ~100, the lift (L) and drag (D) coefficients were large and varied only slightly with Re";
-no stored text gives the typical case's <C_L> (the value is in their Results, which no stored
-copy reaches).  Nor did the other candidates give a readable <C_L> with its kinematics: Sun &
-Tang (2002) J. Exp. Biol. 205:55 (abstract only: symmetrical rotation "still 80 % larger than
-the quasi-steady value", no number), Sun & Tang (2002) J. Exp. Biol. 205:2413 (Summary: alpha_m
-about 37 deg balances the weight, no coefficient), Sane & Dickinson (2001) J. Exp. Biol.
-204:2607 (robotic wing; abstract and Fig. 6 caption, no mean values), Wang, Birch & Dickinson
-(2004) J. Exp. Biol. 207:449 (Summary only).  Copy the value, with its figure or table number,
-from the paper into REFERENCE, or for one run give ``--reference-cl X --reference-where
-'Fig. N'`` (a finished run is then only read back).  Until then the script records our <C_L>
-and the translational quasi-steady estimate from the Dickinson et al. (1999) fits (the same
-fits the revolving-wing validation uses) and says that the 10 % target is not yet judged.
-
-How this set-up differs from the publication's (also written into the record):
-* planform: this project's quarter ellipse with a straight leading edge at AR = R/c = 3 and
-  R2 = R/2 (``marsflap.physics.wing``), zero thickness, root on the flap axis, pitch axis at the
-  leading edge (the project's axis); Wu & Sun used a model fruit-fly (Drosophila) wing outline.
-  Their aspect ratio, r2, section thickness, pitch-axis position and grid are NOT in the stored
-  Summary (NOT verified): read them from their Materials and methods before judging the
-  distance (ours are listed in the record).  Their Summary's statement that the coefficients
-  depend on five parameters holds "for a wing of given geometry", so the planform difference is
-  not covered by matching Re and the kinematics; for scale only, another study's model
-  D. melanogaster wing has AR 3.06 (Aono, Liang & Liu 2008, J. Exp. Biol. 211:239, Fig. 1
-  caption: wing length 2.39 mm, mean chord 0.78 mm), close to our 3;
-* Reynolds number: Re = 200 on c and U as theirs; their Summary puts it in the range (Re above
-  ~100) where the coefficients vary only slightly with Re, so a small Re mismatch would not
-  matter;
-* grid and solver: a Cartesian block mesh with nested refinement boxes moving rigidly with the
-  wing, staircase planform, laminar pimpleFoam (``marsflap.cfd.case``);
-* averaging: periods 2..n of an impulsively started run (n = ``--n-periods``).
+The reference, the set-up, what differs from the publication (its <C_L> is NOT yet entered: not
+readable in the stored sources, see ``REFERENCE``) and the comparison are
+``marsflap.campaign.validation_wu_sun``; the cases run through the one NS batch runner.  Until a
+published value is entered (``REFERENCE`` or ``--reference-cl X --reference-where 'Fig. N'``) the
+script records our <C_L> and the translational quasi-steady estimate and says that the 10 % target
+is not yet judged.
 
 Usage:
   python runs/validate_flapping_wing.py [--levels medium,baseline,fine] [--n-procs 2] [--n-periods 4]
@@ -66,246 +21,20 @@ import argparse
 import json
 import math
 import sys
-import time
 from pathlib import Path
 
-import numpy as np
+from marsflap.campaign import records
+from marsflap.campaign import validation_wu_sun as ws
+from marsflap.campaign.batch import run_batch
+from marsflap.campaign.case_cost import cost_estimate, estimate_lines
+from marsflap.cfd.integrity import finished_results
+from marsflap.cfd.settings import LEVELS
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
-
-from resolution_study import read_record, write_record  # noqa: E402
-from marsflap.physics.quasi_steady import cl_translational_dls  # noqa: E402
-
-from _common import git_commit  # noqa: E402
-from marsflap.cfd.case import write_case  # noqa: E402
-from marsflap.cfd.mesh_layout import mesh_layout  # noqa: E402
-from marsflap.cfd.settings import LEVELS, RunSettings  # noqa: E402
-from marsflap.cfd.design import FlappingDesign  # noqa: E402
-from marsflap.cfd.wing_kinematics import InsectKinematics  # noqa: E402
-from marsflap.cfd.integrity import finished_results  # noqa: E402
-from marsflap.cfd.runner import run_case  # noqa: E402
-from marsflap.cfd.status import CaseFailedError  # noqa: E402
-
 ROOT = HERE.parent
 RESULTS = HERE / "results" / "validation"
-STUDY = "flapping"
-
-REFERENCE = {
-    "source": "Wu, J. H. & Sun, M. (2004). Unsteady aerodynamic forces of a flapping wing. "
-              "J. Exp. Biol. 207:1137-1150 (typical case of their Summary)",
-    "kind": "computed (3D Navier-Stokes)",
-    "Re": 200.0,
-    "stroke_amplitude_deg": 150.0,
-    "midstroke_angle_of_attack_deg": 40.0,
-    "rotation_duration_fraction_of_period": 0.2,
-    "rotation_timing": "symmetrical (centred on stroke reversal)",
-    "translation": "simple harmonic function at r2",
-    "normalisation": "0.5 rho U^2 S, U = 2 Phi n r2 (mean speed at r2), c mean chord, S one wing",
-    #: the publication's cycle-mean C_L of this case: not in the stored sources searched; to be
-    #: copied from the paper together with its figure/table number (see the module docstring)
-    "CL_mean": None,
-    "CL_mean_where": None,
-    #: why CL_mean is None: what was searched, so that nobody fills it from memory
-    "CL_mean_status": "NOT verified: not readable in the stored sources (see the module docstring)",
-    "CL_mean_search": [
-        "pages: 'mean lift coefficient model fruit fly wing flapping Re 200'",
-        "pages: 'Wu Sun 2004 unsteady aerodynamic forces of a flapping wing mean lift coefficient'",
-        "pages: 'typical case stroke amplitude 150 midstroke angle of attack 40 rotation 20% Re=200 SHF'",
-        "pages: 'force coefficients of the typical case: mean lift and drag coefficient values'",
-        "pages: 'Unsteady aerodynamic force generation by a model fruit fly wing ... mean lift coefficient'",
-        "pages: 'Drosophila virilis hovering mean lift coefficient midstroke angle of attack'",
-        "pages: 'robofly mean lift coefficient Sane Dickinson 2001'",
-        "pages: 'Wang Birch Dickinson 2004 time-averaged lift and drag coefficients table'",
-        "pages: 'Ramamurti Sandberg ... Drosophila wing lift coefficient'; 'Aono Liang Liu 2008'",
-        "docs, code, issues: Wu & Sun 2004 / Sun & Tang 2002 / robofly mean lift coefficient",
-        "find_string: 'Sun and Tang (2002)', 'Wu and Sun (2004)', 'Sun & Tang', 'Sun and Tang'",
-        # session 6 (2026-12-17): the pages corpus stores about the first 2000 characters of a page, so
-        # results, tables and appendices of long papers are out of reach (checked on Pohly et al. 2021's
-        # own Table A1, which does not come back)
-        "pages: Pohly et al. 2021 appendix 2 validation (readkong copy: abstract only); PMC8780971 (abstract)",
-        "pages: Bluman et al. 2018 'via wing scaling'; Kang et al. 2011 JFM; Aono et al. AIAA 2010-5082",
-        "pages: Shyy et al. 2010 'recent progress in flapping wing aerodynamics' (scribd: page 1 only)",
-        "pages: 'our computed mean lift coefficient agrees well with that of Sun and Tang'; 'Re=136'",
-        "pages: FluSI (Engels et al., arXiv 1506.06513) validation: text not reachable",
-        "pages: Sane & Dickinson 2001 Fig. 6 caption (kinematics, no mean value); Fry et al. 2005 Table 1",
-        "code: FLUSI and WABBIT tests (the codes' own regression outputs, not published data); "
-        "mesnardo/petibm-flapping (2-D, digitised files not stored)",
-        "find_string: 'robofly', 'time-averaged lift coefficient', 'stroke-averaged lift coefficient', "
-        "'Sane and Dickinson (2001)', 'mean lift coefficient of 1.'",
-        # one third-party code comment of unknown repository quotes Sane & Dickinson (2001) Fig. 3C/D and
-        # p. 2615 (mean C_L about 1.9 at 180 deg / 45 deg, symmetric fast flip); second-hand and of
-        # unknown authorship, so NOT used: a pointer for whoever reads the paper
-    ],
-}
-
-AR = 3.0
-#: supported reference levels of the cost model (recorded resolution-study cases, 2 ranks)
+#: the recorded resolution-study cases the cost model scales from (maxCo 1, 2 ranks)
 STUDY_RESULTS = HERE / "results" / "resolution_study" / "results.csv"
-
-
-def design(reference=REFERENCE):
-    """The dimensional case: c = 0.1 m, U = 1 m/s, rho = 1 (only Re and the kinematics matter)."""
-    c, rho, u = 0.1, 1.0, 1.0
-    R = AR * c
-    R2 = 0.5 * R
-    Phi = math.radians(reference["stroke_amplitude_deg"])
-    f = u / (2.0 * Phi * R2)                          # U = 2 Phi f R2
-    kin = InsectKinematics(f=f, Phi=Phi, alpha_m=math.radians(reference["midstroke_angle_of_attack_deg"]),
-                           rotation_fraction=reference["rotation_duration_fraction_of_period"])
-    return FlappingDesign(c=c, R=R, rho=rho, mu=rho * u * c / reference["Re"], U_ref=u, kinematics=kin,
-                          label="model fruit-fly wing, Wu & Sun 2004 validation")
-
-
-def quasi_steady_cl(d, n=4000):
-    """Translational quasi-steady <C_L> of the kinematics: the Dickinson et al. (1999) fit
-    C_L(a) at the instantaneous angle of attack a = 90 deg - |alpha|, times (u(R2)/U)^2, averaged
-    over a period (no rotational or added-mass term; on U at R2 like the fit)."""
-    kin = d.kinematics
-    t = np.linspace(0.0, kin.period, n + 1)
-    _, dphi, alpha, _ = kin.angles(t)
-    a = 90.0 - np.degrees(np.abs(alpha))
-    cl = cl_translational_dls(np.radians(a)) * (dphi * d.R2 / d.U_ref) ** 2
-    return float(np.trapezoid(cl, t) / kin.period)
-
-
-def distance_pct(cl, reference_cl):
-    """100 (cl - ref)/ref, or None while the reference value is not entered."""
-    if reference_cl is None:
-        return None
-    return 100.0 * (cl - reference_cl) / reference_cl
-
-
-def estimate_comparison(d, reference=REFERENCE):
-    """One line for ``--estimate-only``: the translational quasi-steady <C_L> of the case
-    (:func:`quasi_steady_cl`) against the publication's <C_L> and their distance
-    (:func:`distance_pct`), or a plain statement that the published value is not entered."""
-    cl_qs = quasi_steady_cl(d)
-    ref = reference["CL_mean"]
-    head = (f"translational quasi-steady <CL> (Dickinson et al. 1999 fits, no rotational term): "
-            f"{cl_qs:.3f} on 0.5 rho U^2 S, U = 2 Phi f R2, S one wing")
-    if ref is None:
-        return (f"{head}; published <CL> of {reference['source']}: not entered "
-                f"({reference.get('CL_mean_status', 'NOT verified')}), so no comparison")
-    return (f"{head}; published <CL> {ref:g} ({reference['CL_mean_where']}); quasi-steady "
-            f"{distance_pct(cl_qs, ref):+.1f} % from it (context: the NS run is what is judged)")
-
-
-# ------------------------------------------------------------------------------------------
-# cost model
-# ------------------------------------------------------------------------------------------
-def estimated_cells(d, level):
-    """Cells of the case at ``level`` (``marsflap.cfd.mesh_layout.cell_count`` of its mesh layout, which
-    matches checkMesh exactly on the recorded study)."""
-    return mesh_layout(d, LEVELS[level]).cells
-
-
-def courant_speed(d, n=4000):
-    """Largest speed of the finest box relative to the fluid at rest: flap rate times the box's
-    outer radius plus pitch rate times the box's chordwise reach (an upper bound)."""
-    kin = d.kinematics
-    t = np.linspace(0.0, kin.period, n + 1)
-    _, dphi, _, dalpha = kin.angles(t)
-    return float(np.max(np.abs(dphi)) * (d.R + 0.5 * d.c)
-                 + np.max(np.abs(dalpha)) * (d.c_root + 0.5 * d.c))
-
-
-def _speedup(n_procs):
-    """Parallel speed-up on this 2-core machine: 2 ranks ran 1.8-1.95 x serial
-    (docs/openfoam.md); more ranks than cores gain nothing."""
-    return 1.0 if n_procs <= 1 else 1.9
-
-
-def cost_estimate(d, levels, n_periods, n_procs=2, study_csv=STUDY_RESULTS):
-    """Cells, steps per period and seconds per level, scaled from the recorded resolution-study
-    case of the same level (maxCo 1, 2 ranks on this machine): steps per period scale with
-    T u_max / h (maxCo), seconds with cells x steps at that case's cell-steps per second."""
-    import csv
-    from _common import sized_design
-    from resolution_study import DEFAULT_DESIGN, STUDY_CL
-
-    with open(study_csv, newline="") as fh:
-        rows = {r["level"]: r for r in csv.DictReader(fh)
-                if r["study"] == "mesh" and r["status"] == "done" and float(r["max_courant"]) == 1.0}
-    ref_design, _ = sized_design(*DEFAULT_DESIGN, fixed_cl=STUDY_CL)
-    out = []
-    for lv in levels:
-        r = rows.get(lv)
-        if r is None:
-            raise ValueError(f"level {lv!r}: no recorded resolution-study case in {study_csv} to scale "
-                             f"the cost from; recorded: {', '.join(rows)}")
-        h, h_ref = d.c / LEVELS[lv].cells_per_chord, ref_design.c / LEVELS[lv].cells_per_chord
-        ratio = (d.period * courant_speed(d) / h) / (ref_design.period * courant_speed(ref_design) / h_ref)
-        steps = float(r["steps_per_period"]) * ratio
-        cells = estimated_cells(d, lv)
-        rate = float(r["cells"]) * float(r["steps_per_period"]) * int(r["n_periods"]) / float(r["wall_s"])
-        rate *= _speedup(n_procs) / _speedup(int(r["n_procs"]))
-        seconds = cells * steps * n_periods / rate
-        out.append({"level": lv, "cells_per_chord": LEVELS[lv].cells_per_chord, "cells": cells,
-                    "steps_per_period": round(steps), "n_periods": n_periods,
-                    "cell_steps_per_s": rate, "seconds": seconds,
-                    "scaled_from": f"resolution_study {lv}: {r['cells']} cells, "
-                                   f"{float(r['steps_per_period']):.0f} steps/period, {float(r['wall_s']):.0f} s"})
-    return out
-
-
-# ------------------------------------------------------------------------------------------
-# records and outputs
-# ------------------------------------------------------------------------------------------
-def write_outputs(rows, d, cl_qs, results, curves, reference=REFERENCE):
-    results.mkdir(parents=True, exist_ok=True)
-    ref = reference["CL_mean"]
-    summary = {
-        "reference": reference,
-        "this_setup": {
-            "planform": "quarter ellipse, straight leading edge (not the Drosophila outline)",
-            "aspect_ratio": AR, "R2_over_R": 0.5, "thickness": "zero", "pitch_axis": "leading edge",
-            "Re_on_c_and_U": d.Re, "period_in_chords": d.period * d.U_ref / d.c,
-            "reduced_frequency_pi_f_c_over_U": d.reduced_frequency_actual,
-            "averaging": "periods 2..n", "kinematics": d.to_dict()["kinematics"],
-        },
-        "differences": [
-            "planform: ours a quarter ellipse, AR 3, r2 = 0.5 R, zero thickness; theirs a model "
-            "fruit-fly (Drosophila) outline (its AR, r2 and section are NOT in the stored Summary: to "
-            "be read from the paper; their five-parameter similarity holds for a wing of given geometry)",
-            "pitch axis: ours at the leading edge; theirs NOT in the stored Summary, to be read from the paper",
-            "Re: 200 on c and U as theirs; their Summary: above Re ~100 the coefficients vary only slightly "
-            "with Re",
-            "grid: ours Cartesian with nested refinement boxes and a staircase planform, moving "
-            "rigidly with the wing, laminar pimpleFoam; theirs a Navier-Stokes solver of their own",
-            "averaging: ours periods 2..n of an impulsive start",
-        ],
-        "quasi_steady_CL": cl_qs,
-        "quasi_steady_note": "translational quasi-steady <C_L> from the Dickinson et al. (1999) fits "
-                             "on these kinematics: context, not the reference",
-        "rows": rows,
-        "target": "within 10 % of the publication's <C_L>",
-        "verdict": ("reference value not entered: the 10 % target is not judged" if ref is None else
-                    {r["level"]: abs(r["CL_diff_pct"]) <= 10.0 for r in rows}),
-    }
-    (results / "flapping_wing.json").write_text(json.dumps(summary, indent=1, default=float))
-    published = ("not entered (see the script docstring)" if ref is None
-                 else f"{ref:g} ({reference['CL_mean_where']})")
-    md = ["# Validation: flapping model fruit-fly wing against Wu & Sun (2004)", "",
-          reference["source"] + f", {reference['kind']}.", "",
-          f"Kinematics as published: SHF stroke of {reference['stroke_amplitude_deg']:g} deg, mid-stroke "
-          f"angle of attack {reference['midstroke_angle_of_attack_deg']:g} deg, symmetrical flips over "
-          f"{100 * reference['rotation_duration_fraction_of_period']:g} % of the period, Re {reference['Re']:g} "
-          f"on c and U = 2 Phi n r2; coefficients on 0.5 rho U^2 S (one wing), lift vertical. "
-          f"Period {summary['this_setup']['period_in_chords']:.2f} chords of travel at R2. "
-          f"Written by `runs/validate_flapping_wing.py`.", "",
-          f"Published <CL>: {published}. "
-          f"Translational quasi-steady estimate (Dickinson et al. 1999 fits, context only): {cl_qs:.3f}.", "",
-          "| level | cells | steps/period | <CL> (periods 2..n) | per period | diff to published | wall s |",
-          "|---|---|---|---|---|---|---|"]
-    for r in rows:
-        diff = "–" if r["CL_diff_pct"] is None else f"{r['CL_diff_pct']:+.1f} %"
-        md.append(f"| {r['level']} | {r['cells']} | {r['steps_per_period']:.0f} | {r['CL']:.3f} | "
-                  f"{', '.join(f'{x:.3f}' for x in r['CL_per_period'])} | {diff} | {r['wall_s']:.0f} |")
-    md += ["", "How the set-ups differ:", ""] + [f"* {x}" for x in summary["differences"]] + [""]
-    (results / "flapping_wing.md").write_text("\n".join(md))
-    _plot(curves, cl_qs, ref, results)
-    return summary
 
 
 def _plot(curves, cl_qs, ref, results):
@@ -344,7 +73,7 @@ def main(argv=None):
     ap.add_argument("--reference-where", default=None,
                     help="where in Wu & Sun (2004) the value stands, e.g. 'Table 2, Re = 200'")
     args = ap.parse_args(argv)
-    reference = dict(REFERENCE)
+    reference = dict(ws.REFERENCE)
     if (args.reference_cl is None) != (args.reference_where is None):
         ap.error("--reference-cl and --reference-where go together: a published value is recorded with "
                  "the figure or table it was read from")
@@ -360,59 +89,53 @@ def main(argv=None):
         ap.error(f"--n-periods = {args.n_periods} must be in [2, 50] (means are over periods 2..n)")
     if args.n_procs < 1:
         ap.error(f"--n-procs = {args.n_procs} must be at least 1")
-    d = design()
+    d = ws.design(reference)
     results = Path(args.results).resolve()
     out = Path(args.out).resolve()
     if args.estimate_only:
-        est = cost_estimate(d, [lv for lv in levels if lv != "tiny"], args.n_periods, args.n_procs)
-        for e in est:
-            print(f"{e['level']:9s} {e['cells']:8d} cells, ~{e['steps_per_period']} steps/period, "
-                  f"{e['n_periods']} periods: ~{e['seconds'] / 60:.0f} min on {args.n_procs} rank(s) "
-                  f"(scaled from {e['scaled_from']})")
+        est = cost_estimate(d, [lv for lv in levels if lv != "tiny"], args.n_periods, STUDY_RESULTS, args.n_procs)
+        print("\n".join(estimate_lines("", est, args.n_procs)))
         print(f"total ~{sum(e['seconds'] for e in est) / 3600:.1f} h")
-        print(estimate_comparison(d, reference))
+        print(ws.estimate_comparison(d, reference))
         return 0
     print(f"cases in {out / 'cases'}; records and comparison in {results}", flush=True)
-    cl_qs = quasi_steady_cl(d)
-    rows, curves = [], {}
-    for lv in levels:
-        st = RunSettings(level=lv, n_periods=args.n_periods, max_courant=1.0, write_fields=False)
-        case = out / "cases" / d.case_name(st.identity())
-        try:
-            if not (case.exists() and finished_results(case)) and read_record(results, STUDY, st, case):
-                res = read_record(results, STUDY, st, case)
-                print(f"{lv:9s}: read back from its record, <CL> {res['CL_mean']:.4f}", flush=True)
-            else:
-                write_case(d, case, st, n_procs=args.n_procs)
-                t0 = time.time()
-                res = run_case(case, n_procs=args.n_procs, wall_time_limit=args.wall_time_limit)
-                # no vehicle weight here: lift_to_weight is NaN, which a record (strict JSON) omits
-                write_record(results, STUDY, st, case, {k: v for k, v in res.items()
-                                                        if not (isinstance(v, float) and not math.isfinite(v))})
-                print(f"{lv:9s}: cells {res['cells']}, steps/period {res['steps_per_period']:.0f}, <CL> "
-                      f"{res['CL_mean']:.4f}, per period {[round(x, 4) for x in res['CL_per_period']]}, "
-                      f"wall {res['wall_s']:.0f} s (this call {time.time() - t0:.0f} s)", flush=True)
-        except CaseFailedError as exc:
-            print(f"{lv}: FAILED: {exc}", flush=True)
-            continue
-        if case.exists() and finished_results(case):
-            from marsflap.cfd.reader import load_histories
-            h = load_histories(case)
-            curves[lv] = (h["t_over_T"], h["CL"])
-        rows.append({"level": lv, "cells_per_chord": LEVELS[lv].cells_per_chord, "cells": res["cells"],
-                     "steps_per_period": res["steps_per_period"], "n_periods": res["n_periods"],
-                     "wall_s": res["wall_s"], "n_procs": res["n_procs"], "CL": res["CL_mean"],
-                     "CL_per_period": res["CL_per_period"], "cycle_change_CL": res["cycle_change_CL"],
-                     "CL_ref": reference["CL_mean"],
-                     "CL_diff_pct": distance_pct(res["CL_mean"], reference["CL_mean"]),
-                     "CL_over_quasi_steady": res["CL_mean"] / cl_qs})
-        summary = write_outputs(rows, d, cl_qs, results, curves, reference)
-        if args.commit:
-            try:
-                git_commit([results], f"Flapping-wing validation (Wu & Sun 2004): level {lv} done, "
-                           f"<CL> {res['CL_mean']:.4f}", cwd=ROOT)
-            except (RuntimeError, OSError) as exc:
-                print(f"WARNING: {exc}; the record stays in {results}", flush=True)
+    cl_qs = ws.quasi_steady_cl(d)
+    cases = ws.cases(levels, args.n_periods, reference)
+    summary = {}
+
+    def outputs(recs):
+        rows, curves = [], {}
+        for lv, c in zip(levels, cases):
+            rec = recs.get(c.case_id)
+            if rec is None or rec["status"] != "done":
+                continue
+            rows.append(ws.row_of(lv, records.flat_results(rec), cl_qs, reference))
+            case = c.case_dir(out / "cases")
+            if case.exists() and finished_results(case):
+                from marsflap.cfd.reader import load_histories
+                h = load_histories(case)
+                curves[lv] = (h["t_over_T"], h["CL"])
+        if rows:
+            summary.update(ws.write_outputs(rows, d, cl_qs, results, reference))
+            _plot(curves, cl_qs, reference["CL_mean"], results)
+        return rows
+
+    def after(case_id, rec):
+        cl = rec["means"]["periods-2-n"].get("CL")
+        print(f"{case_id}: " + (f"<CL> {cl:.4f}" if rec["status"] == "done" else f"FAILED: {rec['error']}"),
+              flush=True)
+        if args.commit and rec["status"] == "done":
+            from _common import commit_or_warn
+            commit_or_warn([results], f"Flapping-wing validation (Wu & Sun 2004): {case_id} done, "
+                           f"<CL> {cl:.4f}", cwd=ROOT)
+
+    recs, s = run_batch(cases, None, out / "cases", results / "cases", n_procs=args.n_procs,
+                        wall_time_limit=args.wall_time_limit, retry_failed=True, match="case_dir",
+                        on_record=after, on_update=outputs, progress=False)
+    for case_id in recs:
+        if case_id not in s["ran_ids"]:
+            print(f"{case_id}: read back from its record", flush=True)
+    rows = outputs(recs)
     if not rows:
         print("no case finished: nothing recorded")
         return 1

@@ -44,30 +44,27 @@ import json
 import math
 import re
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
 
-from resolution_study import read_record, write_record  # noqa: E402
-from validate_flapping_wing import cost_estimate, estimated_cells  # noqa: E402
-
-from _common import git_commit  # noqa: E402
+from marsflap.campaign import records  # noqa: E402
+from marsflap.campaign.batch import run_batch  # noqa: E402
+from marsflap.campaign.case_cost import cost_estimate, estimated_cells  # noqa: E402
 from marsflap.campaign.grid_convergence import observed_order  # noqa: E402
-from marsflap.cfd.case import read_case_meta, write_case  # noqa: E402
+from marsflap.campaign.resolution_study import study_cases  # noqa: E402
+from marsflap.cfd.case import read_case_meta  # noqa: E402
 from marsflap.cfd.settings import LEVELS, RunSettings  # noqa: E402
 from marsflap.cfd.design import BetaPlanform, FlappingDesign  # noqa: E402
 from marsflap.cfd.wing_kinematics import LiNabawyKinematics  # noqa: E402
-from marsflap.cfd.integrity import finished_results  # noqa: E402
-from marsflap.cfd.runner import run_case  # noqa: E402
-from marsflap.cfd.status import CaseFailedError  # noqa: E402
 
 ROOT = HERE.parent
 RESULTS = HERE / "results" / "validation"
 REFERENCE_HISTORIES = RESULTS / "li_nabawy_reference.json"
+#: the recorded resolution-study cases the cost model scales from (maxCo 1, 2 ranks)
+STUDY_RESULTS = HERE / "results" / "resolution_study" / "results.csv"
 
 _PLOT = "lhooz/0_plotting_scripts geometry_effect_fw_figures/"
 #: the reference; every number says where it is from ('file': their repositories, 'paper': its text
@@ -388,7 +385,8 @@ def main(argv=None):
         total = 0.0
         for p in points:
             d = design(p)
-            est = cost_estimate(d, [lv for lv in levels if lv != "tiny"], args.n_periods, args.n_procs)
+            est = cost_estimate(d, [lv for lv in levels if lv != "tiny"], args.n_periods, STUDY_RESULTS,
+                                args.n_procs)
             for e in est:
                 print(f"{p:11s} {e['level']:9s} {e['cells']:8d} cells, ~{e['steps_per_period']} steps/period, "
                       f"{e['n_periods']} periods: ~{e['seconds'] / 60:.0f} min on {args.n_procs} rank(s) "
@@ -414,45 +412,37 @@ def main(argv=None):
         key = p if variant is None else f"{p}+{variant}"
         study = f"li_nabawy_{p}" + ("" if variant is None else f"_{variant}")
         # levels not run in this call keep their recorded rows
-        rows_by_point[key] = [r for r in rows_by_point.get(key, []) if r["level"] not in levels]
-        for lv in levels:
-            st = RunSettings(level=lv, n_periods=args.n_periods, max_courant=1.0, write_fields=False,
-                             **({} if variant is None else VARIANTS[variant][0]))
-            case = out / "cases" / d.case_name(st.identity())
-            ran = False       # a case that was run (or resumed) in this call, not only read back
-            try:
-                finished = case.exists() and finished_results(case)
-                recorded = read_record(results, study, st, case)
-                if not finished and recorded:
-                    res = recorded
-                    print(f"{key} {lv:9s}: read back from its record, <CL> period {args.n_periods} "
-                          f"{res['CL_per_period'][-1]:.4f}", flush=True)
-                else:
-                    write_case(d, case, st, n_procs=args.n_procs)
-                    t0 = time.time()
-                    res = run_case(case, n_procs=args.n_procs, wall_time_limit=args.wall_time_limit)
-                    res = {**res, **period_extras(case)}
-                    ran = not finished
-                    if ran or not recorded:      # a finished case read back keeps its record
-                        write_record(results, study, st, case,
-                                     {k: v for k, v in res.items()
-                                      if not (isinstance(v, float) and not math.isfinite(v))})
-                    print(f"{key} {lv:9s}: cells {res['cells']}, <CL> period {args.n_periods} "
-                          f"{res['CL_per_period'][-1]:.4f}, <CD> {res['CD_per_period'][-1]:.4f}, "
-                          f"wall {res['wall_s']:.0f} s (this call {time.time() - t0:.0f} s)", flush=True)
-            except CaseFailedError as exc:
-                print(f"{key} {lv}: FAILED: {exc}", flush=True)
-                continue
-            rows_by_point[key].append(row_of(key, lv, res, REFERENCE["points"][p]))
-            rows_by_point[key].sort(key=lambda r: r["cells_per_chord"])
-            done += 1
+        kept = [r for r in rows_by_point.get(key, []) if r["level"] not in levels]
+        plan = [(study, RunSettings(level=lv, n_periods=args.n_periods, max_courant=1.0, write_fields=False,
+                                    **({} if variant is None else VARIANTS[variant][0]))) for lv in levels]
+        cases = study_cases(d, plan)
+
+        def update(recs, key=key, kept=kept, cases=cases, p=p):
+            rows = [row_of(key, c.settings.level, records.flat_results(recs[c.case_id]), REFERENCE["points"][p])
+                    for c in cases if c.case_id in recs and recs[c.case_id]["status"] == "done"]
+            rows_by_point[key] = sorted(kept + rows, key=lambda r: r["cells_per_chord"])
             write_outputs(rows_by_point, results, REFERENCE, hist)
-            if args.commit and ran:      # a read-back changes no record: nothing to commit
-                try:
-                    git_commit([results], f"Li & Nabawy 2022 validation {key}: level {lv} done, <CL> period "
+            return len(rows)
+
+        def after(case_id, rec, key=key):
+            res = records.flat_results(rec)
+            print(f"{case_id}: " + (f"cells {res['cells']}, <CL> period {args.n_periods} "
+                                    f"{res['CL_per_period'][-1]:.4f}, <CD> {res['CD_per_period'][-1]:.4f}, "
+                                    f"wall {res['wall_s']:.0f} s" if rec["status"] == "done"
+                                    else f"FAILED: {rec['error']}"), flush=True)
+            if args.commit and rec["status"] == "done":     # a read-back changes no record: nothing to commit
+                from _common import commit_or_warn
+                commit_or_warn([results], f"Li & Nabawy 2022 validation {key}: {case_id} done, <CL> period "
                                f"{args.n_periods} {res['CL_per_period'][-1]:.4f}", cwd=ROOT)
-                except (RuntimeError, OSError) as exc:
-                    print(f"WARNING: {exc}; the record stays in {results}", flush=True)
+
+        recs, summary = run_batch(cases, None, out / "cases", results / "cases", n_procs=args.n_procs,
+                                  wall_time_limit=args.wall_time_limit, retry_failed=True, match="case_dir",
+                                  extras=period_extras, on_record=after, on_update=update, progress=False)
+        for case_id in recs:
+            if case_id not in summary["ran_ids"] and recs[case_id]["status"] == "done":
+                print(f"{case_id}: read back from its record, <CL> period {args.n_periods} "
+                      f"{recs[case_id]['per_period']['CL'][-1]:.4f}", flush=True)
+        done += update(recs)
     if not done:
         print("no case finished: nothing recorded")
         return 1

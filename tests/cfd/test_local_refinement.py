@@ -26,8 +26,7 @@ RECORDED = ROOT / "runs" / "results" / "resolution_study" / "m10g_AR4_k0.6"
 
 
 def recorded_design():
-    sys.path.insert(0, str(ROOT / "runs"))
-    from _common import sized_design
+    from marsflap.campaign.designs import sized_design
     return sized_design(0.01, 4.0, 0.6, fixed_cl=1.0)[0]
 
 

@@ -17,11 +17,9 @@ def test_cost_rows_from_records(tmp_path):
     cases.mkdir(parents=True)
     rec = {"aspect_ratio": 4.0, "reduced_frequency_actual": 1.2, "Re": 100.0, "cells": 20000, "n_steps": 400,
            "steps_per_period": 200.0, "n_periods": 2, "n_procs": 2, "mesh_s": 3.0, "solve_s": 40.0, "wall_s": 45.0}
-    import sys
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-    from script_loader import load_script
+    from marsflap.campaign.designs import sized_design
     from marsflap.campaign.records import make_record
-    design = load_script("resolution_study").sized_design(0.01, 4.0, 0.6, fixed_cl=1.0)[0]
+    design = sized_design(0.01, 4.0, 0.6, fixed_cl=1.0)[0]
     for level, res in (("medium", rec), ("fine", {**rec, "solve_s": 0})):        # no timing: skipped
         r = make_record(f"mesh_{level}_Co1_P2", design, {"level": level}, "", results={"CL_mean": 1.0, **res},
                         solver_ver="test")

@@ -6,12 +6,13 @@ from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from script_loader import load_script  # noqa: E402
+from marsflap.campaign.designs import sized_design
+
+from script_loader import load_script
 
 
 def _study(root, name, cl):
-    mod = load_script("resolution_study")
+    from marsflap.campaign import resolution_study as mod
     mesh = [{"level": lv, "cells_per_chord": n, "CL_mean": cl(n), "CP_aero_flap": 1.0 + 1.0 / n,
              "CP_aero_pitch": 2.0 + (-1) ** i / n} for i, (lv, n) in
             enumerate((("coarse", 6.0), ("medium", 8.0), ("baseline", 10.0), ("fine", 13.0)))]
@@ -20,7 +21,7 @@ def _study(root, name, cl):
     summary = {"design": {"aspect_ratio": 4.0, "k": 0.6, "Re": 857.0}, "grid_convergence": mod.grid_convergence(mesh)}
     (d / "summary.json").write_text(json.dumps(summary))
     from marsflap.campaign.records import make_record
-    design = mod.sized_design(0.01, 4.0, 0.6, fixed_cl=mod.STUDY_CL)[0]
+    design = sized_design(0.01, 4.0, 0.6, fixed_cl=mod.STUDY_CL)[0]
     for r in mesh:
         res = {"CL_mean": r["CL_mean"], "cells": int(1000 * r["cells_per_chord"] ** 3), "n_steps": 100,
                "wall_s": r["cells_per_chord"]}
@@ -62,7 +63,7 @@ def test_attach_writes_the_grid_convergence_into_the_record_at_the_same_point(tm
     _study(studies, "A_edges", lambda n: 2.0 - 1.0 / n ** 2)
     db = tmp_path / "db" / "cases"
     db.mkdir(parents=True)
-    design = load_script("resolution_study").sized_design(0.01, 4.0, 0.6, fixed_cl=1.0)[0]
+    design = sized_design(0.01, 4.0, 0.6, fixed_cl=1.0)[0]
     for cid, re in (("at_point", 857.3), ("elsewhere", 1224.7)):     # 857.3: within 0.1 % of the study's 857
         rec = make_record(cid, design, {"level": "medium"}, "", results={"CL_mean": 1.9}, solver_ver="test",
                           point={"aspect_ratio": 4.0, "reduced_frequency": 0.6, "Re": re})

@@ -1,24 +1,9 @@
-"""The box study's plan: every corner and the centre, cheap passes first, each study resumable."""
-
-import sys
-from pathlib import Path
+"""runs/box_study.py: the dry run prints the plan's commands, a bad pass is refused (the plan itself:
+tests/campaign/test_resolution_plan.py)."""
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from script_loader import load_script  # noqa: E402
-
-
-def test_plan_covers_the_box_in_passes():
-    mod = load_script("box_study")
-    steps = mod.plan()
-    mesh = [argv for name, argv in steps if name == "mesh"]
-    points = {(float(a[a.index("--aspect-ratio") + 1]), float(a[a.index("--k") + 1]), float(a[a.index("--Re") + 1]))
-              for a in mesh}
-    assert points == {(ar, k, re) for ar in (2.0, 6.0) for k in (0.2, 0.6) for re in (100.0, 15000.0)} | {(4.0, 0.4, 1225.0)}
-    assert [name for name, _ in steps] == sorted((name for name, _ in steps), key=mod.PASSES.index)
-    assert sum(name == "extra" for name, _ in steps) == 9 and sum(name == "edges" for name, _ in steps) == 2
-    assert [a for name, a in steps if name == "time"][0][-2:] == ["--time-level", "baseline"]
+from script_loader import load_script
 
 
 def test_dry_run_prints_the_commands_and_bad_pass_is_refused(capsys):

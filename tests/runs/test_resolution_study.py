@@ -1,43 +1,24 @@
-"""The resolution-study run script (Appendix A analogue) on the tiny mesh: plan, per-design results
-folder, bad levels, a run and its read-back."""
+"""The resolution-study run script (Appendix A analogue): per-design results folder, bad levels, a run
+on the tiny mesh and its read-back, summaries of committed records.  The library it runs
+(``marsflap.campaign.resolution_study``) is tested in tests/campaign/test_resolution_study.py."""
 
 import csv
 import json
-import sys
 from pathlib import Path
 
 import pytest
 
 from marsflap.cfd.testing import require_openfoam
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from script_loader import load_script  # noqa: E402
+from marsflap.campaign import resolution_study as rs
+from marsflap.campaign.designs import sized_design
+
+from script_loader import load_script
 
 
 def read_rows(path):
     with open(path, newline="") as fh:
         return list(csv.DictReader(fh))
-
-
-def test_plan_restricts_the_mesh_levels():
-    mod = load_script("resolution_study")
-    full = mod.plan(["mesh", "time", "periods"], "medium")
-    assert [st.level for s, st in full if s == "mesh"] == ["tiny", "coarse", "medium", "baseline", "fine"]
-    only = mod.plan(["mesh"], "medium", levels=["coarse", "fine"])
-    assert [(s, st.level) for s, st in only] == [("mesh", "coarse"), ("mesh", "fine")]
-    assert [st.level for s, st in mod.plan(["mesh", "extra"], "medium", levels=["extra-fine"])] == ["extra-fine"]
-
-
-def test_solver_part_plans_the_defaults_beside_each_variant_with_distinct_records():
-    mod = load_script("resolution_study")
-    cases = mod.plan(["solver"], "baseline", solver_level="medium")
-    assert [s for s, _ in cases] == ["solver"] * 4 and {st.level for _, st in cases} == {"medium"}
-    names = [mod.record_name(s, st) for s, st in cases]
-    assert names[0] == "solver_medium_Co1_P2.json" and len(set(names)) == 4
-    assert names[1:] == ["solver_medium_Co1_P2_ptol1e-05.json", "solver_medium_Co1_P2_ncorr1.json",
-                         "solver_medium_Co1_P2_scotch.json"]
-    # the mesh part's records keep their names (no suffix for the default settings)
-    assert mod.record_name("mesh", mod.plan(["mesh"], "medium", levels=["medium"])[0][1]) == "mesh_medium_Co1_P2.json"
 
 
 def test_bad_level_is_refused(capsys):
@@ -75,9 +56,10 @@ def test_tiny_mesh_case_runs_and_reads_back(tmp_path):
     assert 0.5 < cl < 2.0          # tiny mesh: coarse, but the right size (1.0 at medium)
     assert (tmp_path / "rec" / "resolution_study.png").stat().st_size > 0
     # the one-page index of the mesh checks lists the study (a single level: no change to report)
-    index = mod.write_checks_index(tmp_path / "rec").read_text()
+    from marsflap.campaign.resolution_report import write_checks_index
+    index = write_checks_index(tmp_path / "rec").read_text()
     assert "| 10 g | 4 | 0.2 | 35.8 | 857 |" in index and "none of those run" in index
-    # a read-back of the finished case reproduces the recorded <CL> without running OpenFOAM
+    # a summary of the recorded case reproduces the recorded <CL> without running OpenFOAM
     (tmp_path / "rec" / "results.csv").unlink()
     assert mod.main(args + ["--summarise-only"]) == 0
     assert float(read_rows(tmp_path / "rec" / "results.csv")[0]["CL_mean"]) == cl
@@ -125,41 +107,22 @@ def test_study_resumes_from_its_records_without_case_directories(tmp_path, capsy
     assert float(row["CP_aero_flap"]) == pytest.approx(rec["CP_aero_flap"], rel=1e-12)
 
 
-def test_design_by_reynolds_number():
-    mod = load_script("resolution_study")
-    m = mod.mass_for_reynolds(15000.0, 2.0, 0.6)
-    _, info = mod.sized_design(m, 2.0, 0.6, fixed_cl=mod.STUDY_CL)
-    assert info["Re"] == pytest.approx(15000.0, rel=1e-9)
-
-
-def test_grid_convergence_of_recorded_rows():
-    mod = load_script("resolution_study")
-    rows = [{"level": lv, "cells_per_chord": n, "CL_mean": 2 - 3 / n ** 2, "CP_aero_flap": 1 + 1 / n,
-             "CP_aero_pitch": None} for lv, n in (("coarse", 6.0), ("medium", 8.0), ("baseline", 10.0))]
-    (g,) = mod.grid_convergence(rows)
-    assert g["levels"] == ["baseline", "medium", "coarse"]
-    assert g["CL_mean"]["p_observed"] == pytest.approx(2.0, rel=1e-6)
-    assert g["CL_mean"]["phi_ext"] == pytest.approx(2.0, rel=1e-9)
-    assert g["CP_aero_flap"]["p_observed"] == pytest.approx(1.0, rel=1e-6)
-    assert "CP_aero_pitch" not in g
-
-
 def test_refinement_option_plans_edges_cases_in_a_suffixed_folder(tmp_path, capsys):
     """--refinement edges: every planned case carries it (a new identity), uniform plans keep the
     recorded case names, and the results folder gets the suffix only when not uniform."""
     mod = load_script("resolution_study")
-    uniform = mod.plan(["mesh", "time", "periods"], "medium")
-    edges = mod.plan(["mesh", "time", "periods"], "medium", refinement="edges")
+    uniform = rs.plan(["mesh", "time", "periods"], "medium")
+    edges = rs.plan(["mesh", "time", "periods"], "medium", refinement="edges")
     assert [(s, st.level, st.max_courant) for s, st in edges] == \
         [(s, st.level, st.max_courant) for s, st in uniform]
     assert {st.refinement for _, st in edges} == {"edges"}
     assert all("refinement" not in st.identity() for _, st in uniform)
     # the uniform plan names the recorded cases of the 10 g / AR 4 / k 0.6 study
-    design, _ = mod.sized_design(0.01, 4.0, 0.6, fixed_cl=mod.STUDY_CL)
+    design, _ = sized_design(0.01, 4.0, 0.6, fixed_cl=rs.STUDY_CL)
     recorded = mod.RESULTS / "m10g_AR4_k0.6" / "cases"
-    for s, st in mod.plan(["mesh"], "medium", levels=["coarse", "medium", "baseline", "fine"]):
+    for s, st in rs.plan(["mesh"], "medium", levels=["coarse", "medium", "baseline", "fine"]):
         from marsflap.campaign.records import read_record
-        rec = read_record(recorded / mod.record_name(s, st))
+        rec = read_record(recorded / rs.record_name(s, st))
         assert design.case_name(st.identity()) == rec["case_dir"]
     for argv, folder in [(["--aspect-ratio", "3", "--k", "0.3", "--mass", "0.5"], "m500g_AR3_k0.3_edges"),
                          ([], "m10g_AR4_k0.2_edges"),

@@ -12,8 +12,7 @@ import pytest
 
 from marsflap.cfd.testing import require_openfoam
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from script_loader import load_script  # noqa: E402
+from script_loader import load_script
 
 
 @pytest.fixture(scope="module")

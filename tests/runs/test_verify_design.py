@@ -10,8 +10,7 @@ import pytest
 from marsflap.cfd.testing import require_openfoam
 from marsflap.surrogate import registry
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from script_loader import load_script  # noqa: E402
+from script_loader import load_script
 
 
 def test_verify_design_on_the_tiny_mesh(tmp_path):

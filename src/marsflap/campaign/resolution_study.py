@@ -192,3 +192,40 @@ def run_study(design, planned, results, cases_dir, n_procs=2, wall_time_limit=30
                               desc="resolution study")
     read_back = [i for i in recs if i not in summary["ran_ids"]]
     return rows_of(planned, cases, recs, cases_dir), read_back, summary["ran_ids"]
+
+
+# ------------------------------------------------------------------------------------------------
+# the resolution study over the training box: the 8 corners and the centre, in passes
+# ------------------------------------------------------------------------------------------------
+#: centre of the (AR, k, Re) training box (Re 1225: the grid's middle level, 1224.74, rounded)
+BOX_CENTRE = (4.0, 0.4, 1225.0)
+BOX_CORNERS = [(ar, k, re) for k in (0.6, 0.2) for re in (100.0, 15000.0) for ar in (2.0, 6.0)]
+BOX_POINTS = [BOX_CENTRE, *BOX_CORNERS]
+#: the passes of the box study, cheap to expensive
+BOX_PASSES = ("mesh", "edges", "extra", "time", "solver")
+
+
+def box_plan(passes=BOX_PASSES):
+    """[(pass, argv of runs/resolution_study.py)] in the order they run: ``mesh`` (coarse..fine at every
+    point), ``edges`` (edge-refined coarse..baseline at the centre and at AR 2 / k 0.6 / Re 100),
+    ``extra`` (extra-fine at every point), ``time`` (the maxCo ladder and 5 periods at the centre, on
+    the baseline level) and ``solver`` (:data:`SOLVER_VARIANTS` at the centre, medium level)."""
+    out = []
+    for name in passes:
+        if name not in BOX_PASSES:
+            raise ValueError(f"pass {name!r} is unknown; allowed: {', '.join(BOX_PASSES)}")
+        for ar, k, re in BOX_POINTS:
+            base = ["--Re", f"{re:g}", "--aspect-ratio", f"{ar:g}", "--k", f"{k:g}"]
+            if name == "mesh":
+                out.append((name, base + ["--parts", "mesh", "--levels", "coarse,medium,baseline,fine"]))
+            elif name == "edges" and ((ar, k, re) == BOX_CENTRE or (ar, k, re) == (2.0, 0.6, 100.0)):
+                out.append((name, base + ["--parts", "mesh", "--levels", "coarse,medium,baseline",
+                                          "--refinement", "edges"]))
+            elif name == "extra":
+                out.append((name, base + ["--parts", "mesh,extra", "--levels",
+                                          "coarse,medium,baseline,fine,extra-fine", "--wall-time-limit", "5400"]))
+            elif name == "time" and (ar, k, re) == BOX_CENTRE:
+                out.append((name, base + ["--parts", "time,periods", "--time-level", "baseline"]))
+            elif name == "solver" and (ar, k, re) == BOX_CENTRE:
+                out.append((name, base + ["--parts", "solver", "--solver-level", "medium"]))
+    return out
