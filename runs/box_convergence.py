@@ -1,6 +1,7 @@
 """Grid convergence over the training box (issue 13, item 1): one table and the cost-versus-GCI curve.
 
-Reads every resolution study recorded under runs/results/resolution_study/ (``summary.json`` with its
+The table and the records' ``resolution`` field are ``marsflap.campaign.resolution_report``
+(``box_rows``, ``write_box_table``, ``attach_resolution``). Reads every resolution study recorded under runs/results/resolution_study/ (``summary.json`` with its
 ``grid_convergence`` entries, written by ``runs/resolution_study.py``, and the per-case records for the
 cost) and writes runs/results/resolution_study/box_gci.{md,csv,png}:
 
@@ -22,82 +23,19 @@ records there carry their grid convergence (``--commit`` commits the rewritten r
 Usage: python runs/box_convergence.py [--attach-to runs/results/ns_database_v2] [--commit]
 """
 
-import csv
-import json
 import sys
 from pathlib import Path
 
-
-from marsflap.campaign.run_outputs import relative_path  # noqa: E402
+from marsflap.campaign.resolution_report import BOX_QUANTITIES as QUANTITIES
+from marsflap.campaign.resolution_report import GCI_TARGET as TARGET
+from marsflap.campaign.resolution_report import attach_resolution, box_rows, write_box_table
 
 REPO = Path(__file__).resolve().parents[1]
 STUDIES = REPO / "runs" / "results" / "resolution_study"
-QUANTITIES = {"CL_mean": "<CL>", "CP_aero_flap": "C_P,flap", "CP_aero_pitch": "C_P,pitch"}
-TARGET = 0.02
 
 
-def _cost(folder, level):
-    """(cells x steps, wall s) of the uniform mesh case of ``level`` in a study folder, from its record."""
-    from marsflap.campaign.records import flat_results, read_record
-
-    path = folder / "cases" / f"mesh_{level}_Co1_P2.json"
-    if not path.exists():
-        return None, None
-    rec = flat_results(read_record(path))        # schema 2 or a legacy record
-    return rec["cells"] * rec["n_steps"], rec["wall_s"]
-
-
-def box_rows(root=STUDIES):
-    rows = []
-    for path in sorted(Path(root).glob("*/summary.json")):
-        s = json.loads(path.read_text())
-        d = s["design"]
-        for g in s.get("grid_convergence") or []:
-            cell_steps, wall = _cost(path.parent, g["levels"][0])
-            for q in QUANTITIES:
-                if q not in g:
-                    continue
-                e = g[q]
-                rows.append({"study": path.parent.name, "aspect_ratio": d["aspect_ratio"], "k": d["k"],
-                             "Re": d["Re"], "levels": "/".join(g["levels"]), "quantity": q,
-                             "fine": e["phi"][0], "medium": e["phi"][1], "coarse": e["phi"][2],
-                             "p_observed": e["p_observed"], "converges": e["converges"],
-                             "phi_ext": e["phi_ext"], "GCI_fine": e["GCI_fine"],
-                             "cell_steps": cell_steps, "wall_s": wall})
-    return rows
-
-
-def write(rows, root=STUDIES):
-    """box_gci.{csv,md,png} in ``root``."""
-    fields = list(rows[0])
-    with open(root / "box_gci.csv", "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=fields)
-        w.writeheader()
-        w.writerows(rows)
-    lines = ["# Grid convergence over the training box", "",
-             "Written by `runs/box_convergence.py` from the recorded resolution studies (fixed <CL> = 1 "
-             "designs, <CL> over period 2 of 2, maxCo 1, 2 ranks on a shared 2-core machine). GCI of the "
-             "finest level of each triple (Celik et al. 2008, Fs 1.25, observed order bounded to [0.5, 2]); "
-             "levels coarse/medium/baseline/fine/extra-fine = 6/8/10/13/17 cells per mean chord. "
-             "'diverging' or 'oscillatory' triples are outside the asymptotic range: their GCI is indicative "
-             "only.", "",
-             "| study | AR | k | Re | levels (fine/medium/coarse) | quantity | values | p | convergence | "
-             "GCI | finest-level cost (cell-steps, wall s) |", "|---|---|---|---|---|---|---|---|---|---|---|"]
-    for r in rows:
-        p = "–" if r["p_observed"] is None else f"{r['p_observed']:.2f}"
-        cost = "" if r["cell_steps"] is None else f"{r['cell_steps'] / 1e6:.0f} M, {r['wall_s']:.0f} s"
-        lines.append(f"| {r['study']} | {r['aspect_ratio']:g} | {r['k']:g} | {r['Re']:.0f} | {r['levels']} | "
-                     f"{QUANTITIES[r['quantity']]} | {r['fine']:.4f}, {r['medium']:.4f}, {r['coarse']:.4f} | "
-                     f"{p} | {r['converges']} | {100 * r['GCI_fine']:.1f} % | {cost} |")
-    ok = [r for r in rows if r["GCI_fine"] <= TARGET and r["converges"] == "monotone"]
-    finest = {}
-    for r in rows:                      # triples are listed coarse to fine: the last one is the finest
-        finest[(r["study"], r["quantity"])] = r
-    met = sum(1 for r in finest.values() if r["GCI_fine"] <= TARGET and r["converges"] == "monotone")
-    lines += ["", f"At the finest triple of each study, {met} of {len(finest)} (study, quantity) pairs meet "
-              f"GCI <= 2 % with monotone convergence; {len(ok)} of {len(rows)} triples in all.", ""]
-    (root / "box_gci.md").write_text("\n".join(lines))
-    _plot(rows, root)
+def attach(rows, records_dir, root=STUDIES):
+    return attach_resolution(rows, records_dir, root, REPO)
 
 
 def _plot(rows, root):
@@ -132,47 +70,6 @@ def _plot(rows, root):
     plt.close(fig)
 
 
-def _same_point(a, b, rel=1e-3):
-    return all(abs(a[k] - b[k]) <= rel * abs(b[k]) for k in b)
-
-
-def attach(rows, records_dir, root=STUDIES):
-    """Write the triples of every uniform study (not the ``_edges`` ones, a different refinement) into the
-    record under ``records_dir``/cases at the same (AR, k, Re) (within 0.1 %: the centre study ran at
-    Re 1225, the grid point is 1224.74).  Returns the rewritten record paths."""
-    from marsflap.campaign.records import read_record, write_record
-
-    by_study = {}
-    for r in rows:
-        if not r["study"].endswith("_edges"):
-            by_study.setdefault(r["study"], []).append(r)
-    written = []
-    for path in sorted((Path(records_dir) / "cases").glob("*.json")):
-        rec = read_record(path)
-        pt = rec["point"]
-        if not {"aspect_ratio", "reduced_frequency", "Re"} <= set(pt):
-            continue
-        for study, triples in by_study.items():
-            t0 = triples[0]
-            if not _same_point({"aspect_ratio": pt["aspect_ratio"], "k": pt["reduced_frequency"], "Re": pt["Re"]},
-                               {"aspect_ratio": t0["aspect_ratio"], "k": t0["k"], "Re": t0["Re"]}):
-                continue
-            res = {"source": relative_path(Path(root, study), REPO),
-                   "note": (f"resolution study at AR {t0['aspect_ratio']:g}, k {t0['k']:g}, Re {t0['Re']:g} (a "
-                            "fixed-<CL> design with the same AR, k, Re): means over period 2 of 2, maxCo 1; GCI "
-                            "of the finest level of each triple (Celik et al. 2008, Fs 1.25); 'oscillatory' and "
-                            "'diverging' triples are outside the asymptotic range. See box_gci.md"),
-                   "triples": [{"levels": r["levels"].split("/"), "quantity": r["quantity"],
-                                "values": [r["fine"], r["medium"], r["coarse"]], "p_observed": r["p_observed"],
-                                "converges": r["converges"], "phi_ext": r["phi_ext"], "GCI_fine": r["GCI_fine"]}
-                               for r in triples]}
-            if rec.get("resolution") != res:
-                rec["resolution"] = res
-                write_record(path, rec)
-                written.append(path)
-    return written
-
-
 def main(argv=None, root=STUDIES):
     import argparse
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -183,7 +80,8 @@ def main(argv=None, root=STUDIES):
     if not rows:
         print(f"no study with three or more mesh levels under {root}")
         return 1
-    write(rows, root)
+    write_box_table(rows, root)
+    _plot(rows, root)
     print((root / "box_gci.md").read_text())
     if a.attach_to:
         written = attach(rows, a.attach_to, root)

@@ -175,3 +175,121 @@ def write_checks_index(root):
              "|---|---|---|---|---|---|---|---|---|---|", *entries, ""]
     (root / "checks.md").write_text("\n".join(lines))
     return root / "checks.md"
+
+
+# ------------------------------------------------------------------------------------------------
+# grid convergence over the training box: the table of every study's triples, attached to the records
+# ------------------------------------------------------------------------------------------------
+#: the quantities of the box table and their labels
+BOX_QUANTITIES = {"CL_mean": "<CL>", "CP_aero_flap": "C_P,flap", "CP_aero_pitch": "C_P,pitch"}
+#: the GCI a level should reach
+GCI_TARGET = 0.02
+
+
+def _cost(folder, level):
+    """(cells x steps, wall s) of the uniform mesh case of ``level`` in a study folder, from its record."""
+    from .records import flat_results, read_record
+
+    path = folder / "cases" / f"mesh_{level}_Co1_P2.json"
+    if not path.exists():
+        return None, None
+    rec = flat_results(read_record(path))        # schema 2 or a legacy record
+    return rec["cells"] * rec["n_steps"], rec["wall_s"]
+
+
+def box_rows(root):
+    """One row per (study, mesh triple, quantity) of every study under ``root`` with a grid convergence
+    entry: its values, observed order, convergence type, GCI and the cost of its finest level."""
+    rows = []
+    for path in sorted(Path(root).glob("*/summary.json")):
+        s = json.loads(path.read_text())
+        d = s["design"]
+        for g in s.get("grid_convergence") or []:
+            cell_steps, wall = _cost(path.parent, g["levels"][0])
+            for q in BOX_QUANTITIES:
+                if q not in g:
+                    continue
+                e = g[q]
+                rows.append({"study": path.parent.name, "aspect_ratio": d["aspect_ratio"], "k": d["k"],
+                             "Re": d["Re"], "levels": "/".join(g["levels"]), "quantity": q,
+                             "fine": e["phi"][0], "medium": e["phi"][1], "coarse": e["phi"][2],
+                             "p_observed": e["p_observed"], "converges": e["converges"],
+                             "phi_ext": e["phi_ext"], "GCI_fine": e["GCI_fine"],
+                             "cell_steps": cell_steps, "wall_s": wall})
+    return rows
+
+
+def write_box_table(rows, root):
+    """box_gci.csv and box_gci.md in ``root`` (the figure is the script's)."""
+    root = Path(root)
+    fields = list(rows[0])
+    with open(root / "box_gci.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=fields)
+        w.writeheader()
+        w.writerows(rows)
+    lines = ["# Grid convergence over the training box", "",
+             "Written by `runs/box_convergence.py` from the recorded resolution studies (fixed <CL> = 1 "
+             "designs, <CL> over period 2 of 2, maxCo 1, 2 ranks on a shared 2-core machine). GCI of the "
+             "finest level of each triple (Celik et al. 2008, Fs 1.25, observed order bounded to [0.5, 2]); "
+             "levels coarse/medium/baseline/fine/extra-fine = 6/8/10/13/17 cells per mean chord. "
+             "'diverging' or 'oscillatory' triples are outside the asymptotic range: their GCI is indicative "
+             "only.", "",
+             "| study | AR | k | Re | levels (fine/medium/coarse) | quantity | values | p | convergence | "
+             "GCI | finest-level cost (cell-steps, wall s) |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        p = "–" if r["p_observed"] is None else f"{r['p_observed']:.2f}"
+        cost = "" if r["cell_steps"] is None else f"{r['cell_steps'] / 1e6:.0f} M, {r['wall_s']:.0f} s"
+        lines.append(f"| {r['study']} | {r['aspect_ratio']:g} | {r['k']:g} | {r['Re']:.0f} | {r['levels']} | "
+                     f"{BOX_QUANTITIES[r['quantity']]} | {r['fine']:.4f}, {r['medium']:.4f}, {r['coarse']:.4f} | "
+                     f"{p} | {r['converges']} | {100 * r['GCI_fine']:.1f} % | {cost} |")
+    ok = [r for r in rows if r["GCI_fine"] <= GCI_TARGET and r["converges"] == "monotone"]
+    finest = {}
+    for r in rows:                      # triples are listed coarse to fine: the last one is the finest
+        finest[(r["study"], r["quantity"])] = r
+    met = sum(1 for r in finest.values() if r["GCI_fine"] <= GCI_TARGET and r["converges"] == "monotone")
+    lines += ["", f"At the finest triple of each study, {met} of {len(finest)} (study, quantity) pairs meet "
+              f"GCI <= 2 % with monotone convergence; {len(ok)} of {len(rows)} triples in all.", ""]
+    (root / "box_gci.md").write_text("\n".join(lines))
+
+
+def _same_point(a, b, rel=1e-3):
+    return all(abs(a[k] - b[k]) <= rel * abs(b[k]) for k in b)
+
+
+def attach_resolution(rows, records_dir, root, repo):
+    """Write the triples of every uniform study (not the ``_edges`` ones, a different refinement) into the
+    record under ``records_dir``/cases at the same (AR, k, Re) (within 0.1 %: the centre study ran at
+    Re 1225, the grid point is 1224.74); ``source`` names the study folder relative to ``repo``.
+    Returns the rewritten record paths."""
+    from .records import read_record, write_record
+    from .run_outputs import relative_path
+
+    by_study = {}
+    for r in rows:
+        if not r["study"].endswith("_edges"):
+            by_study.setdefault(r["study"], []).append(r)
+    written = []
+    for path in sorted((Path(records_dir) / "cases").glob("*.json")):
+        rec = read_record(path)
+        pt = rec["point"]
+        if not {"aspect_ratio", "reduced_frequency", "Re"} <= set(pt):
+            continue
+        for study, triples in by_study.items():
+            t0 = triples[0]
+            if not _same_point({"aspect_ratio": pt["aspect_ratio"], "k": pt["reduced_frequency"], "Re": pt["Re"]},
+                               {"aspect_ratio": t0["aspect_ratio"], "k": t0["k"], "Re": t0["Re"]}):
+                continue
+            res = {"source": relative_path(Path(root, study), repo),
+                   "note": (f"resolution study at AR {t0['aspect_ratio']:g}, k {t0['k']:g}, Re {t0['Re']:g} (a "
+                            "fixed-<CL> design with the same AR, k, Re): means over period 2 of 2, maxCo 1; GCI "
+                            "of the finest level of each triple (Celik et al. 2008, Fs 1.25); 'oscillatory' and "
+                            "'diverging' triples are outside the asymptotic range. See box_gci.md"),
+                   "triples": [{"levels": r["levels"].split("/"), "quantity": r["quantity"],
+                                "values": [r["fine"], r["medium"], r["coarse"]], "p_observed": r["p_observed"],
+                                "converges": r["converges"], "phi_ext": r["phi_ext"], "GCI_fine": r["GCI_fine"]}
+                               for r in triples]}
+            if rec.get("resolution") != res:
+                rec["resolution"] = res
+                write_record(path, rec)
+                written.append(path)
+    return written
