@@ -13,90 +13,18 @@ Writes compare_qs_ns.csv, compare_qs_ns.md, summary.json and compare_qs_ns.png u
 """
 
 import argparse
-import csv
-import json
 import sys
 from pathlib import Path
 
 import numpy as np
 
-from marsflap.campaign.run_outputs import relative_path  # noqa: E402
-from marsflap.surrogate.dataset import Dataset
+from marsflap.campaign import ns_comparisons as nc
 from marsflap.surrogate.registry import MODELS
 
 HERE = Path(__file__).resolve().parent
 NS = HERE / "results" / "ns_database" / "navier_stokes.csv"
 QS = MODELS["quasi-steady"] / "quasi_steady.csv"
 OUT = HERE / "results" / "compare_qs_ns"
-QUANTITIES = ("CL", "CP_aero_flap", "CP_aero_pitch")
-TOLERANCE_PCT = 10.0     # the paper's +-10 % band of Fig. 6
-
-
-def eq7(ns, qs):
-    """Eq. 7 of Pohly et al. (2021) with NS as the truth: (ns - qs)/ns x 100."""
-    return (ns - qs) / ns * 100.0
-
-
-def compare(ns_path=NS, qs_path=QS):
-    """Rows (one per NS case present in both sets) and the summary dict."""
-    ns, qs = Dataset.load(ns_path), Dataset.load(qs_path)
-    rows = []
-    for cid, j, i in qs.matched_cases(ns):
-        r = {"case_id": cid, "aspect_ratio": ns.inputs["aspect_ratio"][i],
-             "k": ns.inputs["reduced_frequency"][i], "Re": ns.inputs["Re"][i]}
-        for q in QUANTITIES:
-            r[f"{q}_QS"] = float(qs.outputs[q][j])
-            r[f"{q}_NS"] = float(ns.outputs[q][i])
-            r[f"{q}_diff_pct"] = float(eq7(r[f"{q}_NS"], r[f"{q}_QS"]))
-        r["CL_verdict"] = ("quasi-steady good enough" if abs(r["CL_diff_pct"]) <= TOLERANCE_PCT
-                           else "quasi-steady off by more than 10 %")
-        rows.append(r)
-    if not rows:
-        raise ValueError(f"no case of {ns_path} is in {qs_path}")
-    summary = {"n_cases": len(rows), "n_grid": 125, "ns_dataset": relative_path(ns_path, HERE.parent),
-               "ns_source": ns.source.get("label", ""), "qs_dataset": relative_path(qs_path, HERE.parent),
-               "tolerance_pct": TOLERANCE_PCT, "by_quantity": {}, "by_level": {}}
-    for q in QUANTITIES:
-        d = np.abs([r[f"{q}_diff_pct"] for r in rows])
-        summary["by_quantity"][q] = {"mean_abs_pct": float(d.mean()), "max_abs_pct": float(d.max()),
-                                     "n_within_tolerance": int(np.sum(d <= TOLERANCE_PCT))}
-    for key in ("aspect_ratio", "k", "Re"):
-        lv = {}
-        for v in sorted({r[key] for r in rows}):
-            d = np.array([r["CL_diff_pct"] for r in rows if r[key] == v])
-            lv[f"{v:.6g}"] = {"n": int(d.size), "mean_CL_diff_pct": float(d.mean()),
-                              "max_abs_CL_diff_pct": float(np.abs(d).max())}
-        summary["by_level"][key] = lv
-    return rows, summary
-
-
-def write(rows, summary, out):
-    out.mkdir(parents=True, exist_ok=True)
-    keys = list(rows[0])
-    with open(out / "compare_qs_ns.csv", "w", newline="") as fh:
-        w = csv.DictWriter(fh, keys)
-        w.writeheader()
-        w.writerows(rows)
-    fmt = lambda v: f"{v:.4g}" if isinstance(v, float) else str(v)  # noqa: E731
-    cols = ["case_id", "aspect_ratio", "k", "Re", "CL_QS", "CL_NS", "CL_diff_pct",
-            "CP_aero_flap_QS", "CP_aero_flap_NS", "CP_aero_pitch_QS", "CP_aero_pitch_NS", "CL_verdict"]
-    md = [f"# Quasi-steady vs Navier-Stokes ({summary['n_cases']} of {summary['n_grid']} grid cases)",
-          "", f"NS: {summary['ns_source']}. Differences are eq. 7 of Pohly et al. (2021) with NS as "
-              f"the truth, (NS - QS)/NS x 100.", "",
-          "| quantity | mean abs % | max abs % | within 10 % |", "|---|---|---|---|"]
-    for q, s in summary["by_quantity"].items():
-        md.append(f"| {q} | {s['mean_abs_pct']:.1f} | {s['max_abs_pct']:.1f} | "
-                  f"{s['n_within_tolerance']}/{summary['n_cases']} |")
-    for key, lv in summary["by_level"].items():
-        md += ["", f"<CL> difference by {key}:", "", "| level | n | mean % | max abs % |",
-               "|---|---|---|---|"]
-        md += [f"| {v} | {s['n']} | {s['mean_CL_diff_pct']:+.1f} | {s['max_abs_CL_diff_pct']:.1f} |"
-               for v, s in lv.items()]
-    md += ["", "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    md += ["| " + " | ".join(fmt(r[c]) for c in cols) + " |" for r in rows]
-    (out / "compare_qs_ns.md").write_text("\n".join(md) + "\n")
-    (out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
-    plot(rows, summary, out / "compare_qs_ns.png")
 
 
 def plot(rows, summary, path):
@@ -114,7 +42,7 @@ def plot(rows, summary, path):
         sc = ax.scatter(re[m], [r["CL_diff_pct"] for r, mm in zip(rows, m) if mm], c=ar[m],
                         cmap="viridis", vmin=2, vmax=6, marker=markers.get(round(kv, 2), "x"),
                         label=f"k {kv:g}")
-    ax.axhspan(-TOLERANCE_PCT, TOLERANCE_PCT, color="tab:green", alpha=0.15)
+    ax.axhspan(-nc.TOLERANCE_PCT, nc.TOLERANCE_PCT, color="tab:green", alpha=0.15)
     ax.set_xscale("log")
     ax.set_xlabel("Re")
     ax.set_ylabel(r"$\langle C_L\rangle$: (NS - QS)/NS [%]")
@@ -144,11 +72,12 @@ def main(argv=None):
     p.add_argument("--qs", default=str(QS))
     p.add_argument("--out", default=str(OUT))
     a = p.parse_args(argv)
-    rows, summary = compare(a.ns, a.qs)
-    write(rows, summary, Path(a.out))
+    rows, summary = nc.compare_qs_ns(a.ns, a.qs, HERE.parent)
+    nc.write_qs_ns(rows, summary, Path(a.out))
+    plot(rows, summary, Path(a.out) / "compare_qs_ns.png")
     for q, s in summary["by_quantity"].items():
         print(f"{q}: mean |NS - QS|/NS {s['mean_abs_pct']:.1f} %, max {s['max_abs_pct']:.1f} %, "
-              f"{s['n_within_tolerance']}/{summary['n_cases']} within {TOLERANCE_PCT:g} %")
+              f"{s['n_within_tolerance']}/{summary['n_cases']} within {nc.TOLERANCE_PCT:g} %")
     print(f"wrote {a.out}/compare_qs_ns.(csv|md|png), summary.json")
     return 0
 

@@ -12,6 +12,7 @@ import pytest
 from marsflap.cfd.settings import RunSettings
 from marsflap.cfd.testing import require_openfoam
 from marsflap.campaign import database, designs
+from marsflap.campaign.ns_comparisons import compare_mesh_levels
 from marsflap.surrogate import grid, registry
 from marsflap.surrogate.dataset import Dataset
 
@@ -137,7 +138,7 @@ def test_compare_mesh_levels(tmp_path):
     assert [r["case_id"] for r in rows] == ids[:2] and float(rows[0]["CL_tiny"]) == pytest.approx(1.2)
     assert "| AR0_k0_Re0 | 2 | 0.2 | 100 |" in (out / "compare_mesh_levels.md").read_text()
     with pytest.raises(ValueError, match="both data sets are at level 'tiny'"):
-        mod.compare(tmp_path / "tiny" / "navier_stokes.csv", tmp_path / "tiny" / "navier_stokes.csv")
+        compare_mesh_levels(tmp_path / "tiny" / "navier_stokes.csv", tmp_path / "tiny" / "navier_stokes.csv", tmp_path)
 
 
 def test_fig6_quick_with_closing_the_loop(tmp_path):
