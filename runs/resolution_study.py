@@ -1,45 +1,17 @@
 """Resolution study of the OpenFOAM verification (the analogue of Pohly et al. 2021, Appendix A,
-Table A1 and Fig. A2) on the paper's 10 g / AR 4 / k 0.2 design.
+Table A1 and Fig. A2) on the paper's 10 g / AR 4 / k 0.2 design, or another one.
 
-* mesh: levels tiny/coarse/medium/baseline/fine (cells per mean chord 4/6/8/10/13) at maxCo 1,
-  and extra-fine (17) with ``--parts ...,extra``;
-* time step: maxCo 2, 1, 0.5, 0.25 on the medium mesh;
-* periods: the medium case run for 5 periods, <CL> of every period;
-* solver (``--parts solver``, level ``--solver-level``): the defaults rerun beside a looser pressure
-  tolerance, one PISO corrector fewer and scotch decomposition (:data:`SOLVER_VARIANTS`), for the
-  throughput (cell-steps per second) and what each costs in <CL>.
-
-<CL> is the mean over the second period (2 periods per case, the first carries the impulsive
-start); the periods run shows how much later periods change it.  A level "meets 2 %" when
-its <CL> differs by less than 2 % from the next finer level's.  The summary is rewritten after every
-case, so a study cut short still records what finished.
-
-``--mass/--aspect-ratio/--k`` pick another design (e.g. 1 kg / AR 2 / k 0.2, Re about 14 000, to check
-the chosen level near the top of the training grid); its results go to
-runs/results/resolution_study/<m..g_AR.._k..>/ unless ``--results`` says otherwise.
-``--levels`` restricts the mesh part to some levels.  ``--Re`` picks the design by its Reynolds number
-instead of its mass (the mass that gives that Re at the fixed study <CL>; Re grows as the square root of
-the mass), so the corners of the training box (Re 100 and 15 000) can be studied; its results go to
-runs/results/resolution_study/AR.._k.._Re../.
-
-The study is a plan run by the one NS batch runner (``marsflap.campaign.resolution_study``): every
-case is recorded as ``RESULTS/cases/<study>_<level>_Co.._P...json`` (schema 2,
-``marsflap.campaign.records``), so a study resumes from its records in a new clone where the case
-directories are gone; a failed case is recorded and rerun by the next call; ``--commit`` commits the
-results folder after every case.  The summary reports
-the observed order and the grid convergence index (Celik et al. 2008) of <CL>, C_P,flap and C_P,pitch
-for every three consecutive mesh levels (``marsflap.campaign.grid_convergence``).
-
-``--refinement edges`` (or ``edges2``) runs every case with one (two) further refinement levels in
-thin regions around the leading edge, trailing edge and tip (``marsflap.cfd.settings.REFINEMENTS``) on
-the same background levels; its results go to the design's folder name with ``_edges`` (``_edges2``)
-appended, so they sit beside the uniform study of the same design.
+The plan (parts mesh, time, periods, solver, extra), the records, the read-back and the summary are
+``marsflap.campaign.resolution_study`` and ``resolution_report``; this script picks the design
+(``--mass/--aspect-ratio/--k``, or ``--Re`` instead of the mass), the parts and levels, draws the
+figure and commits (``--commit``, after every case).  Results go to runs/results/resolution_study/
+(the Appendix A design), ``<m..g_AR.._k..>/`` or ``AR.._k.._Re../`` (``_edges`` appended with
+``--refinement edges``) unless ``--results`` says otherwise; every case is recorded in
+``RESULTS/cases/<study>_<level>_Co.._P...json`` and read back from there (a new clone resumes).
 
 Usage: python runs/resolution_study.py [--out out/resolution_study] [--parts mesh,time,periods,extra]
           [--mass 0.01 --aspect-ratio 4 --k 0.2] [--levels coarse,medium,baseline] [--results DIR]
-          [--refinement uniform|edges|edges2]
-(part 'extra' adds the extra-fine level, 17 cells per chord).
-Cases go to OUT/cases/, the recorded results to runs/results/resolution_study/.
+          [--refinement uniform|edges|edges2] [--summarise-only] [--commit]
 """
 
 import argparse
