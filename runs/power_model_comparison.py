@@ -19,59 +19,18 @@ Writes comparison_<phase>.csv and .md.
 """
 
 import argparse
-import itertools
 import os
 import sys
 from pathlib import Path
 
 os.environ.setdefault("OPENMDAO_REPORTS", "0")
 
-import numpy as np  # noqa: E402
-
 from marsflap.campaign.run_outputs import write_csv  # noqa: E402
-from marsflap.groups.hover_vehicle import solve_hover_vehicle  # noqa: E402
+from marsflap.explore.model_comparisons import power_comparison_markdown, power_model_comparison  # noqa: E402
 from marsflap.surrogate.phase_model import load_phase_model  # noqa: E402
 from marsflap.surrogate.registry import describe  # noqa: E402
 
-MASSES_KG = (1e-3, 1e-2, 1e-1, 1.0)
-ASPECT_RATIOS = (2.0, 4.0, 6.0)
-REDUCED_FREQUENCIES = (0.2, 0.4, 0.6)
 HERE = Path(__file__).resolve().parent
-
-
-def compare(phase_surrogate="quasi-steady", surrogate="default", cases=None):
-    """Columns (dict of arrays) of the comparison over ``cases`` ((m kg, AR, k) rows; Table 3 by default)."""
-    cases = np.array(cases if cases is not None else
-                     list(itertools.product(MASSES_KG, ASPECT_RATIOS, REDUCED_FREQUENCIES)), dtype=float)
-    m, ar, k = cases.T
-    eq = solve_hover_vehicle(m, ar, k, surrogate=surrogate, power_model="eq16-18", phase_surrogate=phase_surrogate)
-    ub = solve_hover_vehicle(m, ar, k, surrogate=surrogate, power_model="upper-bound")
-    g = lambda p, n: np.asarray(p.get_val(n, units="W")).copy()  # noqa: E731
-    cols = {"mass_g": m * 1e3, "aspect_ratio": ar, "k": k, "Re": eq.get_val("Re").copy(),
-            "P_eq18_W": g(eq, "P_total"), "P_upper_same_W": g(eq, "P_total_upper_bound"),
-            "P_upper_default_W": g(ub, "P_total"),
-            "P_flexible_histories_W": g(eq, "P_flexible"), "P_flexible_default_W": g(ub, "P_flexible"),
-            "P_inertial_W": g(eq, "P_inertial")}
-    cols["overstatement_same_percent"] = (cols["P_upper_same_W"] / cols["P_eq18_W"] - 1.0) * 100.0
-    cols["default_over_eq18_percent"] = (cols["P_upper_default_W"] / cols["P_eq18_W"] - 1.0) * 100.0
-    return cols
-
-
-def write_markdown(cols, path, title):
-    keys = ("mass_g", "aspect_ratio", "k", "Re", "P_eq18_W", "P_upper_same_W", "overstatement_same_percent",
-            "P_upper_default_W", "default_over_eq18_percent", "P_flexible_histories_W", "P_flexible_default_W")
-    over = cols["overstatement_same_percent"]
-    lines = [f"# {title}", "",
-             "Written by `runs/power_model_comparison.py`.  P_eq18: eq. 15-18 on the summed axis power (positive "
-             "part per axis of inertial + aerodynamic moment times rate); P_upper_same: the four positive parts "
-             "summed on the same histories; P_upper_default: what `marsflap size --power-model upper-bound` reports "
-             "(the former default) with the C_P networks.  Powers of the vehicle (two wings), W.", "",
-             f"Over the {len(over)} designs the four-term sum overstates eq. 16-18 by {over.min():.1f} to "
-             f"{over.max():.1f} % (mean {over.mean():.1f} %, median {np.median(over):.1f} %).", "",
-             "| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
-    for i in range(len(over)):
-        lines.append("| " + " | ".join(f"{cols[c][i]:.4g}" for c in keys) + " |")
-    Path(path).write_text("\n".join(lines) + "\n")
 
 
 def main(argv=None):
@@ -82,13 +41,13 @@ def main(argv=None):
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    cols = compare(args.phase_surrogate, args.surrogate)
+    cols = power_model_comparison(args.phase_surrogate, args.surrogate)
     label = load_phase_model(args.phase_surrogate).manifest.get("label", args.phase_surrogate)
     name = Path(str(args.phase_surrogate)).name.replace("-", "_")
     title = (f"Power per eq. 16-18 vs the four-term upper bound, Table 3 designs sized with {describe(args.surrogate)}; "
              f"phase-resolved moments: {label}")
     write_csv(out / f"comparison_{name}.csv", cols)
-    write_markdown(cols, out / f"comparison_{name}.md", title)
+    power_comparison_markdown(cols, out / f"comparison_{name}.md", title)
     over = cols["overstatement_same_percent"]
     print(f"{len(over)} designs: the upper bound overstates eq. 16-18 by {over.min():.1f}..{over.max():.1f} % "
           f"(mean {over.mean():.1f} %); written to {out}")

@@ -77,12 +77,11 @@ def test_fig11_quick(tmp_path):
 
 
 def test_power_model_comparison_on_two_designs(tmp_path):
-    from script_loader import load_script
-    mod = load_script("power_model_comparison")
-    cols = mod.compare("quasi-steady", cases=[(0.01, 4.0, 0.2), (0.1, 2.0, 0.2)])
+    from marsflap.explore.model_comparisons import power_comparison_markdown, power_model_comparison
+    cols = power_model_comparison("quasi-steady", cases=[(0.01, 4.0, 0.2), (0.1, 2.0, 0.2)])
     # the independent figures (quasi-steady histories): 11 % and 23 %
     np.testing.assert_allclose(cols["overstatement_same_percent"], [11.0, 23.0], atol=0.6)
     assert np.all(cols["P_eq18_W"] < cols["P_upper_same_W"])
     assert np.all(cols["P_flexible_histories_W"] < cols["P_eq18_W"])
-    mod.write_markdown(cols, tmp_path / "c.md", "t")
+    power_comparison_markdown(cols, tmp_path / "c.md", "t")
     assert "overstates eq. 16-18 by 11." in (tmp_path / "c.md").read_text()
