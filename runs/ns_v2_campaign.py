@@ -27,7 +27,6 @@ Usage: python runs/ns_v2_campaign.py [--stages tuning,grid,box,table3] [--stop-a
 
 import argparse
 import json
-import statistics
 import sys
 import time
 import subprocess
@@ -37,7 +36,7 @@ HERE = Path(__file__).resolve().parent
 
 from _common import git_commit  # noqa: E402
 from marsflap.campaign.batch import parse_stop_at  # noqa: E402
-from marsflap.campaign.resolution_study import BOX_CENTRE, BOX_POINTS  # noqa: E402
+from marsflap.campaign import campaign_progress as cp  # noqa: E402
 from marsflap.surrogate import registry  # noqa: E402
 
 ROOT = HERE.parent
@@ -51,71 +50,18 @@ N_GRID, N_TABLE3 = 125, 36
 CORRECTION = RESULTS / "mesh_correction" / "correction.json"
 
 
-def _records(directory, pattern="*.json"):
-    out = []
-    for p in sorted(Path(directory).glob(pattern)):
-        try:
-            out.append(json.loads(p.read_text()))
-        except (OSError, ValueError):
-            continue
-    return out
-
-
-def _box_records():
-    """The box study's records of the stage this campaign runs (extra-fine and the time pass)."""
-    recs = []
-    for ar, k, re in BOX_POINTS:
-        study = f"AR{ar:g}_k{k:g}_Re{re:g}"
-        recs += _records(RESULTS / "resolution_study" / study / "cases", "mesh_extra-fine_*.json")
-        if (ar, k, re) == BOX_CENTRE:
-            recs += _records(RESULTS / "resolution_study" / study / "cases", "time_*.json")
-            recs += _records(RESULTS / "resolution_study" / study / "cases", "periods_*.json")
-    return recs, len(BOX_POINTS) + 4
-
-
-def _tuning_records():
-    ar, k, re = BOX_CENTRE
-    study = f"AR{ar:g}_k{k:g}_Re{re:g}"
-    return _records(RESULTS / "resolution_study" / study / "cases", "solver_*.json"), 4
-
-
 def progress():
     """{stage: {done, failed, planned, hours, median_case_s, hours_left}} from the committed records."""
-    rows = {}
-    for stage in STAGES:
-        if stage == "box":
-            recs, planned = _box_records()
-        elif stage == "tuning":
-            recs, planned = _tuning_records()
-        elif stage == "grid":
-            recs, planned = _records(GRID_DIR / "cases"), N_GRID
-        else:
-            recs, planned = _records(TABLE3_DIR / "cases"), N_TABLE3
-        done = [r for r in recs if r.get("status") == "done"]
-        walls = [float(r["cost"]["wall_s"]) for r in done if (r.get("cost") or {}).get("wall_s")]
-        median = statistics.median(walls) if walls else None
-        left = max(planned - len(done), 0)
-        rows[stage] = {"done": len(done), "failed": sum(r.get("status") == "failed" for r in recs),
-                       "planned": planned, "hours": sum(walls) / 3600.0, "median_case_s": median,
-                       "hours_left": (left * median / 3600.0) if median else None}
-    return rows
+    studies = RESULTS / "resolution_study"
+    stages = {"tuning": lambda: cp.tuning_records(studies), "box": lambda: cp.box_records(studies),
+              "grid": lambda: (cp.stage_records(GRID_DIR / "cases"), N_GRID),
+              "table3": lambda: (cp.stage_records(TABLE3_DIR / "cases"), N_TABLE3)}
+    return {stage: cp.stage_progress(*stages[stage]()) for stage in STAGES}
 
 
 def write_progress(rows, commit=False):
     stamp = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
-    lines = ["# NS database v2: campaign progress", "",
-             f"Updated {stamp} by `runs/ns_v2_campaign.py` from the committed per-case records (machine hours "
-             "are the cases' wall times on the shared 2-core machine; hours left = cases left x the median "
-             "case so far).", "",
-             "| stage | done | failed | planned | hours spent | median case | hours left (estimate) |",
-             "|---|---|---|---|---|---|---|"]
-    for stage, r in rows.items():
-        med = f"{r['median_case_s']:.0f} s" if r["median_case_s"] else "-"
-        left = f"{r['hours_left']:.1f}" if r["hours_left"] is not None else "unknown"
-        lines.append(f"| {stage} | {r['done']} | {r['failed']} | {r['planned']} | {r['hours']:.2f} | {med} | {left} |")
-    total = sum(r["hours"] for r in rows.values())
-    lines += ["", f"Total so far: {total:.2f} machine hours."]
-    PROGRESS.with_suffix(".md").write_text("\n".join(lines) + "\n")
+    PROGRESS.with_suffix(".md").write_text(cp.progress_markdown(rows, stamp, "runs/ns_v2_campaign.py"))
     PROGRESS.with_suffix(".json").write_text(json.dumps({"updated": stamp, "stages": rows}, indent=1) + "\n")
     if commit:
         try:
