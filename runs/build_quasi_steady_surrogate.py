@@ -16,6 +16,7 @@ import json
 import time
 from pathlib import Path
 
+from marsflap.physics.moment_harmonics import N_HARMONICS_DEFAULT
 from marsflap.surrogate import phase_model, quasi_steady_source
 from marsflap.surrogate.build import train_model
 from marsflap.surrogate.registry import MODELS
@@ -27,7 +28,7 @@ def main(argv=None):
     parser.add_argument("--members", type=int, default=5)
     parser.add_argument("--levels", type=int, default=5, help="grid levels per input (5 = the paper's 125 cases)")
     parser.add_argument("--phase-only", action="store_true", help="train only the phase-resolved model")
-    parser.add_argument("--harmonics", type=int, default=phase_model.ap.N_HARMONICS_DEFAULT,
+    parser.add_argument("--harmonics", type=int, default=N_HARMONICS_DEFAULT,
                         help="harmonics of the phase-resolved histories")
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
