@@ -17,7 +17,6 @@ Writes table3_windows.csv and table3_windows.md under OUT.
 import argparse
 import os
 import sys
-from pathlib import Path
 
 os.environ.setdefault("OPENMDAO_REPORTS", "0")
 

@@ -18,7 +18,6 @@ import argparse
 import math
 import os
 import sys
-from pathlib import Path
 
 os.environ.setdefault("OPENMDAO_REPORTS", "0")
 

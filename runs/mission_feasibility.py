@@ -25,8 +25,7 @@ from matplotlib.colors import LogNorm  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 
 from marsflap.campaign.run_outputs import write_csv, write_json  # noqa: E402
-from marsflap.explore.mission_feasibility import (CASE_LABELS, CASES, DESIGN, MISSION, WINGS,  # noqa: E402
-                                                  feasibility_study)
+from marsflap.explore.mission_feasibility import CASE_LABELS, DESIGN, feasibility_study  # noqa: E402
 
 NAME = "mission_feasibility"
 

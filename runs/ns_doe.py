@@ -19,7 +19,6 @@ import itertools
 import os
 import sys
 import time
-from pathlib import Path
 
 os.environ.setdefault("OPENMDAO_REPORTS", "0")
 

@@ -22,7 +22,6 @@ Exits 1 if an optimum and the grid disagree.
 import argparse
 import os
 import sys
-from pathlib import Path
 
 os.environ.setdefault("OPENMDAO_REPORTS", "0")
 

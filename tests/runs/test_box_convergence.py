@@ -1,8 +1,6 @@
 """The box GCI table and figure from recorded studies (synthetic summaries: exact power laws)."""
 
 import json
-import sys
-from pathlib import Path
 
 import pytest
 

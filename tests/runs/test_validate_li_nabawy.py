@@ -4,8 +4,6 @@ whole chain on the tiny mesh (records written and read back)."""
 
 import json
 import math
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest

@@ -2,8 +2,6 @@
 recorded numbers consistent with each other, the pictures written, the surrogate named."""
 
 import json
-import sys
-from pathlib import Path
 
 import pytest
 
