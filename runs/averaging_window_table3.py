@@ -20,20 +20,8 @@ import sys
 
 os.environ.setdefault("OPENMDAO_REPORTS", "0")
 
-import numpy as np  # noqa: E402
-
-from marsflap.explore.doe import solve_vectorised  # noqa: E402
 from marsflap.campaign.run_outputs import output_dir, write_csv  # noqa: E402
-from marsflap.surrogate.registry import describe, load_ensemble  # noqa: E402
-
-PAPER_MASSES_KG = (1e-3, 1e-2, 1e-1, 1.0)
-PAPER_ASPECT_RATIOS = (2.0, 4.0, 6.0)
-PAPER_REDUCED_FREQUENCIES = (0.2, 0.4, 0.6)
-PERIODIC, FIRST_TWO = "navier-stokes", "navier-stokes-first-two-periods"
-#: compared quantity -> (HoverVehicle output, scale to the CSV's units, CSV name)
-QUANTITIES = {"Re": ("Re", 1.0, "Re"), "CL": ("CL", 1.0, "CL"), "R": ("R", 100.0, "R_cm"),
-              "f": ("f", 1.0, "f_Hz"), "P_total": ("P_total", 1.0, "P_total_W"),
-              "flight_time": ("flight_time", 1.0, "flight_time_min")}
+from marsflap.explore import averaging_windows as aw  # noqa: E402
 
 
 def parse_args(argv=None):
@@ -43,67 +31,14 @@ def parse_args(argv=None):
     return p.parse_args(argv)
 
 
-def compare(masses):
-    """Columns of the comparison (dict of arrays) over masses x AR x k."""
-    cases = [{"mass": m, "aspect_ratio": ar, "reduced_frequency": k}
-             for m in masses for ar in PAPER_ASPECT_RATIOS for k in PAPER_REDUCED_FREQUENCIES]
-    # both windows with the same power model, the C_P networks' upper bound (as the recorded table): the
-    # comparison is of the <CL> window, and the first-two-period model has no phase networks
-    per, _, _ = solve_vectorised(cases, domain_check="warn", surrogate=PERIODIC, power_model="upper-bound")
-    two, _, _ = solve_vectorised(cases, domain_check="warn", surrogate=FIRST_TWO, power_surrogate=PERIODIC,
-                                 power_model="upper-bound")
-    cols = {"m_g": per["mass"] * 1e3, "AR": per["aspect_ratio"], "k": per["reduced_frequency"]}
-    for name, (key, scale, csv_name) in QUANTITIES.items():
-        a, b = per[key] * scale, two[key] * scale
-        cols[f"{csv_name}_periodic"] = a
-        cols[f"{csv_name}_first_two"] = b
-        cols[f"d{name}_percent"] = (b / a - 1.0) * 100.0
-    x = np.column_stack([two["aspect_ratio"], two["reduced_frequency"], two["Re"]])
-    cl_periodic_at_design = load_ensemble(PERIODIC, "CL").predict(x)[0]
-    cols["L_over_W_periodic"] = cl_periodic_at_design / two["CL"]
-    cols["out_of_domain"] = np.maximum(per["out_of_domain"], two["out_of_domain"])
-    return cols
-
-
-def summary(cols):
-    """Min / max / mean of each percent change (and of L/W periodic) over the cases."""
-    keys = [k for k in cols if k.endswith("_percent")] + ["L_over_W_periodic"]
-    return {k: (float(np.min(cols[k])), float(np.max(cols[k])), float(np.mean(cols[k]))) for k in keys}
-
-
-def markdown(cols, stats):
-    n = len(cols["m_g"])
-    lines = [f"# Table 3 designs under the two averaging windows of the NS <CL> ({n} cases)", "",
-             f"Periodic state: {describe(PERIODIC)}.", "",
-             f"Paper's window: {describe(FIRST_TWO)}.", "",
-             "HoverVehicle, mars-paper, eq. 13 as in the paper, battery fraction 0.5; C_P of both from the "
-             "periodic-state networks (no first-two-period C_P recorded).  Change = first-two / periodic - 1.  "
-             "L/W periodic: lift/weight in the periodic state of the design sized with the first-two-period <CL>.",
-             "", "| quantity | min | max | mean |", "|---|---|---|---|"]
-    for k, (lo, hi, mean) in stats.items():
-        unit = "" if k == "L_over_W_periodic" else " %"
-        lines.append(f"| {k} | {lo:+.2f}{unit} | {hi:+.2f}{unit} | {mean:+.2f}{unit} |"
-                     if unit else f"| {k} | {lo:.3f} | {hi:.3f} | {mean:.3f} |")
-    head = ["m [g]", "AR", "k", "Re 2..n", "Re 1-2", "<CL> 2..n", "<CL> 1-2", "dR %", "df %", "dP %",
-            "dt_f %", "L/W periodic"]
-    lines += ["", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    for i in range(n):
-        lines.append("| " + " | ".join([
-            f"{cols['m_g'][i]:g}", f"{cols['AR'][i]:g}", f"{cols['k'][i]:g}", f"{cols['Re_periodic'][i]:.0f}",
-            f"{cols['Re_first_two'][i]:.0f}", f"{cols['CL_periodic'][i]:.3f}", f"{cols['CL_first_two'][i]:.3f}",
-            f"{cols['dR_percent'][i]:+.2f}", f"{cols['df_percent'][i]:+.2f}", f"{cols['dP_total_percent'][i]:+.2f}",
-            f"{cols['dflight_time_percent'][i]:+.2f}", f"{cols['L_over_W_periodic'][i]:.3f}"]) + " |")
-    return "\n".join(lines) + "\n"
-
-
 def main(argv=None):
     a = parse_args(argv)
     out = output_dir("averaging_window_table3", a.out)
-    masses = (1e-3, 1.0) if a.reduced else PAPER_MASSES_KG
-    cols = compare(masses)
-    stats = summary(cols)
+    masses = (1e-3, 1.0) if a.reduced else aw.PAPER_MASSES_KG
+    cols = aw.window_comparison(masses)
+    stats = aw.window_summary(cols)
     write_csv(out / "table3_windows.csv", cols)
-    (out / "table3_windows.md").write_text(markdown(cols, stats))
+    (out / "table3_windows.md").write_text(aw.window_markdown(cols, stats))
     for k, (lo, hi, mean) in stats.items():
         print(f"{k}: min {lo:.4g}, max {hi:.4g}, mean {mean:.4g}")
     print(f"wrote table3_windows.csv/.md under {out}")
