@@ -31,19 +31,18 @@ import numpy as np  # noqa: E402
 from marsflap.campaign.run_outputs import machine_info, write_csv, write_json  # noqa: E402
 from _common import run_context  # noqa: E402
 from marsflap.explore import system_analysis as sa  # noqa: E402
+from marsflap.explore import system_analysis_report as sr  # noqa: E402
+from marsflap.explore.system_analysis_report import DUNNE, MIN_FLIGHT_MIN, front_indices  # noqa: E402
 from marsflap.surrogate.registry import model_label  # noqa: E402
 
 NAME = "system_analysis"
 HERE = Path(__file__).resolve().parent
-#: Dunne et al. 2020, abstract (PMC8780952): max flight time and max payload, rigid -> flexible
-DUNNE = {"rigid": {"flight_time_min": 53.0, "payload_g": 28.0}, "flexible": {"flight_time_min": 114.0, "payload_g": 61.0}}
 #: the existing idealised bracket (gross <= 100 g, AR x k grid, tip Mach 0.1)
 BRACKET_CSV = HERE / "results" / "mission_feasibility" / "comparison.csv"
 COLORS = {"sourced": "tab:gray", "what-if": "tab:orange", "ideal": "tab:blue"}
 SET_LABELS = {"sourced": "sourced defaults (200 W/kg, 31.6 %, 15 % structure, 1.9 g avionics)",
               "what-if": "what-if actuator (1000 W/kg, 63 %, 2 g avionics)",
               "ideal": "idealised (Pohly et al. 2021 limits: eps = 1, DoD = 1, no structure, avionics, actuators)"}
-MIN_FLIGHT_MIN = 1.0          # the max payload is that of designs flying at least this long (as the bracket)
 
 
 def _bracket():
@@ -67,18 +66,6 @@ def _run(designs, name, args):
     return r
 
 
-def _front(r):
-    ok = sa.feasible(r)
-    idx = np.flatnonzero(ok)
-    f = sa.pareto_front(r["results"]["flight_time_s"][idx], r["results"]["payload_kg"][idx])
-    return idx[f]
-
-
-def _summarise_counts(counts):
-    """Collapse the 'infeasible: ... (largest item: X)' kinds to their reason (a short table)."""
-    return dict(sorted(counts.items(), key=lambda kv: -kv[1]))
-
-
 def plot(main, dunne, bracket, path, title, n_dunne):
     fig, axes = plt.subplots(1, 2, figsize=(14, 6.4))
     fig.subplots_adjust(left=0.06, right=0.99, top=0.8, bottom=0.09, wspace=0.15)
@@ -92,7 +79,7 @@ def plot(main, dunne, bracket, path, title, n_dunne):
             pick = rng.choice(ok, min(ok.size, 6000), replace=False)
             ax.scatter(r["results"]["flight_time_s"][pick] / 60, np.maximum(r["results"]["payload_kg"][pick] * 1e3, 1e-3),
                        s=2, alpha=0.25, color=COLORS[name], rasterized=True)
-            f = _front(r)
+            f = front_indices(r)
             if ok.size < 20:               # a few closed designs: mark each one
                 ax.plot(r["results"]["flight_time_s"][ok] / 60, r["results"]["payload_kg"][ok] * 1e3, "X",
                         color="k", ms=9, label=lab + " (marked X)")
@@ -107,7 +94,7 @@ def plot(main, dunne, bracket, path, title, n_dunne):
     ax = axes[1]
     styles = {"rigid": "--", "flexible": "-"}
     for (name, wing), r in dunne.items():
-        f = _front(r)
+        f = front_indices(r)
         if f.size:
             ax.step(r["results"]["flight_time_s"][f] / 60, r["results"]["payload_kg"][f] * 1e3, where="pre",
                     color=COLORS[name], ls=styles[wing], lw=2, label=f"{name}, {wing} (eta = {0 if wing == 'rigid' else 1})")
@@ -185,68 +172,10 @@ def main(argv=None):
         for name in ("what-if", "ideal"):
             dunne_runs[(name, wing)] = _run(d, name, args)
 
-    # fronts, counts, Dunne table
-    cols = {k: [] for k in ("input_set", "panel", "flight_time_min", "payload_g", *sa.SAMPLE_RANGES, "m_actuators_g")}
-    for (panel, key), r in [(("a", n), r) for n, r in main_runs.items()] + [(("b", f"{n}, {w}"), r)
-                                                                            for (n, w), r in dunne_runs.items()]:
-        for i in _front(r):
-            cols["input_set"].append(key)
-            cols["panel"].append(panel)
-            cols["flight_time_min"].append(r["results"]["flight_time_s"][i] / 60)
-            cols["payload_g"].append(r["results"]["payload_kg"][i] * 1e3)
-            for k in sa.SAMPLE_RANGES:
-                cols[k].append(r["designs"][k][i])
-            cols["m_actuators_g"].append(r["results"]["m_actuators_kg"][i] * 1e3)
-    write_csv(out / "pareto_front.csv", cols)
-    count_rows = {"input_set": [], "sample": [], "status": [], "designs": []}
-    for key, r in [((n, "a"), r) for n, r in main_runs.items()] + [((f"{n}, {w}", "b"), r)
-                                                                   for (n, w), r in dunne_runs.items()]:
-        for st, c in _summarise_counts(r["counts"]).items():
-            count_rows["input_set"].append(key[0])
-            count_rows["sample"].append(key[1])
-            count_rows["status"].append(st)
-            count_rows["designs"].append(c)
-    write_csv(out / "counts.csv", count_rows)
+    write_csv(out / "pareto_front.csv", sr.front_table(main_runs, dunne_runs))
+    write_csv(out / "counts.csv", sr.count_table(main_runs, dunne_runs))
     bracket = _bracket()
-    cmp = {k: [] for k in ("source", "wing", "max_flight_time_min", "max_payload_g", "design_of_max_flight_time",
-                           "design_of_max_payload")}
-
-    def design(r, i):
-        if i < 0:
-            return ""
-        d = r["designs"]
-        return (f"m {d['mass'][i] * 1e3:.3g} g, AR {d['aspect_ratio'][i]:.2f}, k {d['reduced_frequency'][i]:.2f}, "
-                f"M {d['mach_max'][i]:.3f}, eta {d['eta'][i]:.2f}, mu {d['battery_fraction'][i]:.2f}")
-    def add_sample_row(source, wing, r, mask=None):
-        e = sa.extremes(r, mask, min_flight_time=60.0 * MIN_FLIGHT_MIN)
-        cmp["source"].append(source)
-        cmp["wing"].append(wing)
-        cmp["max_flight_time_min"].append(e["max_flight_time_s"] / 60)
-        cmp["max_payload_g"].append(e["max_payload_kg"] * 1e3)
-        cmp["design_of_max_flight_time"].append(design(r, e["i_flight_time"]))
-        cmp["design_of_max_payload"].append(design(r, e["i_payload"]))
-
-    for (name, wing), r in dunne_runs.items():
-        add_sample_row(f"marsflap sample, {name} (tip Mach 0.1)", wing, r)
-    for name in ("what-if", "ideal"):
-        r = main_runs[name]
-        for wing, mask in (("rigid", r["designs"]["eta"] <= 0.1), ("flexible", r["designs"]["eta"] >= 0.9)):
-            add_sample_row(f"marsflap sample, {name} (tip Mach 0.03-0.1, eta {'<= 0.1' if wing == 'rigid' else '>= 0.9'})",
-                           wing, r, mask)
-    for wing in ("rigid", "flexible"):
-        if bracket:
-            cmp["source"].append("existing idealised bracket (comparison.csv)")
-            cmp["wing"].append(wing)
-            cmp["max_flight_time_min"].append(bracket[(wing, "flight_time_min")])
-            cmp["max_payload_g"].append(bracket[(wing, "payload_g")])
-            cmp["design_of_max_flight_time"].append("AR x k grid, tip Mach 0.1, <= 100 g")
-            cmp["design_of_max_payload"].append("AR x k grid, tip Mach 0.1, <= 100 g")
-        cmp["source"].append("Dunne et al. 2020 (abstract)")
-        cmp["wing"].append(wing)
-        cmp["max_flight_time_min"].append(DUNNE[wing]["flight_time_min"])
-        cmp["max_payload_g"].append(DUNNE[wing]["payload_g"])
-        cmp["design_of_max_flight_time"].append("not published in the readable abstract")
-        cmp["design_of_max_payload"].append("not published in the readable abstract")
+    cmp = sr.dunne_table(main_runs, dunne_runs, bracket)
     write_csv(out / "dunne_comparison.csv", cmp)
 
     label = model_label("default", "CL")
@@ -264,19 +193,8 @@ def main(argv=None):
                "designs_total": total, "solve_seconds": seconds, "ms_per_design": 1e3 * seconds / total,
                "runtime_s": time.time() - t0, "context": run_context()}
     write_json(out / "summary.json", summary)
-    lines = [f"# System analysis: {total} designs in {seconds:.0f} s ({1e3 * seconds / total:.2f} ms per design, "
-             f"{args.executor})", "", f"Surrogate: {label}", "", "| input set | designs | close | failed | infeasible |",
-             "|---|---|---|---|---|"]
-    for k, r in [(n, r) for n, r in main_runs.items()] + [(f"{n}, {w} (Mach 0.1)", r) for (n, w), r in dunne_runs.items()]:
-        st = r["status"]
-        lines.append(f"| {k} | {len(st)} | {int(np.sum(st == 'ok'))} | {int(np.sum(np.char.startswith(st, 'failed')))} | "
-                     f"{int(np.sum(np.char.startswith(st, 'infeasible')))} |")
-    lines += ["", "| source | wing | max flight time (min) | max payload at >= 1 min (g) |", "|---|---|---|---|"]
-    for i in range(len(cmp["source"])):
-        shown = [f"{v:.4g}" if np.isfinite(v) else "none closes"
-                 for v in (cmp["max_flight_time_min"][i], cmp["max_payload_g"][i])]
-        lines.append(f"| {cmp['source'][i]} | {cmp['wing'][i]} | {shown[0]} | {shown[1]} |")
-    (out / "summary.md").write_text("\n".join(lines) + "\n")
+    (out / "summary.md").write_text(sr.summary_markdown(main_runs, dunne_runs, cmp, total, seconds,
+                                                         args.executor, label))
     print(f"wrote {out} in {time.time() - t0:.0f} s")
     return summary
 
