@@ -26,7 +26,6 @@ Writes fig10_specific_power.png, fig10_specific_power.csv and fig10_reference_an
 """
 
 import csv
-import itertools
 import textwrap
 import os
 from pathlib import Path
@@ -40,7 +39,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from marsflap.campaign.run_outputs import figure_script_args, save_figure  # noqa: E402
-from marsflap.groups.hover_vehicle import solve_hover_vehicle  # noqa: E402
+from marsflap.explore.paper_figures import fig10_specific_power  # noqa: E402
 from marsflap.surrogate.registry import model_label  # noqa: E402
 
 NAME = "fig10_specific_power"
@@ -55,21 +54,12 @@ REFERENCE_ANIMALS = (
 )
 
 
-def compute(masses, aspect_ratios=(2.0, 4.0, 6.0), ks=(0.2, 0.4, 0.6)):
-    cases = np.array(list(itertools.product(aspect_ratios, ks, masses)))
-    prob = solve_hover_vehicle(cases[:, 2], cases[:, 0], cases[:, 1])
-    return {"aspect_ratio": cases[:, 0], "k": cases[:, 1], "mass_kg": cases[:, 2],
-            "P_total_W": prob.get_val("P_total", units="W"),
-            "P_specific_W_per_kg": prob.get_val("P_specific", units="W/kg"),
-            "P_flexible_specific_W_per_kg": prob.get_val("P_flexible_specific", units="W/kg")}
-
-
 def main(argv=None):
     args, out = figure_script_args(__doc__.splitlines()[0], NAME, "3 masses and 2 x 2 (AR, k) (for the tests)", argv)
     if args.quick:
-        data = compute(np.array([1e-3, 3e-2, 1.0]), (2.0, 6.0), (0.2, 0.6))
+        data = fig10_specific_power(np.array([1e-3, 3e-2, 1.0]), (2.0, 6.0), (0.2, 0.6))
     else:
-        data = compute(np.logspace(-3, 0, 13))
+        data = fig10_specific_power(np.logspace(-3, 0, 13))
 
     keys = list(data)
     with open(out / f"{NAME}.csv", "w", newline="") as fh:

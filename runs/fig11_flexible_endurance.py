@@ -12,7 +12,6 @@ Usage: python runs/fig11_flexible_endurance.py [--out out/fig11_flexible_enduran
 Writes fig11_flexible_endurance.png, fig11_specific_power.csv and fig11_flight_time_payload.csv to OUT.
 """
 
-import csv
 import os
 from pathlib import Path
 
@@ -25,38 +24,12 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from marsflap.campaign.run_outputs import figure_script_args, save_figure  # noqa: E402
-from marsflap.groups.hover_vehicle import solve_hover_vehicle  # noqa: E402
+from marsflap.explore.paper_figures import fig11_flexible_endurance, write_table  # noqa: E402
 from marsflap.surrogate.registry import model_label  # noqa: E402
 
 NAME = "fig11_flexible_endurance"
 DOCS = Path(__file__).resolve().parents[1] / "docs" / "figures"
 BASELINE_MASSES_KG = (1e-3, 1e-2, 1e-1, 1.0)
-
-
-def _write(path, data):
-    keys = list(data)
-    with open(path, "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(keys)
-        for row in zip(*(np.asarray(data[k]) for k in keys)):
-            w.writerow([f"{x:.6g}" for x in row])
-
-
-def compute(masses_sweep, baseline_masses, n_mu, AR=2.0, k=0.2):
-    sweep = solve_hover_vehicle(masses_sweep, AR, k)
-    a = {"mass_kg": np.asarray(masses_sweep, dtype=float),
-         "P_specific_rigid_W_per_kg": sweep.get_val("P_specific", units="W/kg"),
-         "P_specific_flexible_W_per_kg": sweep.get_val("P_flexible_specific", units="W/kg")}
-    mu = np.linspace(0.0, 1.0, n_mu)
-    m, mu_grid = (g.ravel() for g in np.meshgrid(np.asarray(baseline_masses, dtype=float), mu, indexing="ij"))
-    prob = solve_hover_vehicle(m, AR, k, battery_fraction=mu_grid)
-    b = {"mass_kg": m, "battery_fraction": mu_grid,
-         "payload_kg": prob.get_val("payload", units="kg"),
-         "flight_time_flexible_min": prob.get_val("flight_time_flexible", units="min"),
-         "flight_time_rigid_min": prob.get_val("flight_time", units="min"),
-         "P_flexible_W": prob.get_val("P_flexible", units="W"),
-         "P_total_W": prob.get_val("P_total", units="W")}
-    return a, b
 
 
 def plot(path, a, b, AR=2.0, k=0.2, docs_dir=None):
@@ -89,11 +62,11 @@ def main(argv=None):
     args, out = figure_script_args(__doc__.splitlines()[0], NAME, "few masses and battery fractions (for the tests)",
                                    argv)
     if args.quick:
-        a, b = compute(np.array([1e-3, 1e-1]), (1e-3, 1.0), 3)
+        a, b = fig11_flexible_endurance(np.array([1e-3, 1e-1]), (1e-3, 1.0), 3)
     else:
-        a, b = compute(np.logspace(-3, 0, 13), BASELINE_MASSES_KG, 21)
-    _write(out / "fig11_specific_power.csv", a)
-    _write(out / "fig11_flight_time_payload.csv", b)
+        a, b = fig11_flexible_endurance(np.logspace(-3, 0, 13), BASELINE_MASSES_KG, 21)
+    write_table(out / "fig11_specific_power.csv", a)
+    write_table(out / "fig11_flight_time_payload.csv", b)
     png = out / f"{NAME}.png"
     plot(png, a, b, docs_dir=DOCS if args.docs else None)
     for m in sorted(set(b["mass_kg"])):

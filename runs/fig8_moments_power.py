@@ -29,38 +29,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from marsflap.campaign.run_outputs import figure_script_args, save_figure  # noqa: E402
-from marsflap.groups.hover_vehicle import solve_hover_vehicle  # noqa: E402
+from marsflap.explore.paper_figures import fig8_histories  # noqa: E402
 from marsflap.surrogate.registry import model_label  # noqa: E402
-from marsflap.physics import inertial_power as ip  # noqa: E402
-from marsflap.physics import axis_power as ap  # noqa: E402
-from marsflap.physics import moment_harmonics as mh  # noqa: E402
-from marsflap.physics.wing import k_convention_factor  # noqa: E402
-from marsflap.surrogate.phase_model import QUANTITIES, load_phase_model  # noqa: E402
 
 NAME = "fig8_moments_power"
 DOCS = Path(__file__).resolve().parents[1] / "docs" / "figures"
-
-
-def compute(mass=0.01, aspect_ratio=4.0, k=0.2, samples_per_period=400, phase_surrogate="default"):
-    prob = solve_hover_vehicle(mass, aspect_ratio, k)
-    v = {n: float(prob.get_val(n)[0]) for n in
-         ("f", "Phi", "R", "c_root", "c", "S", "rho", "U_ref", "Re", "m_w", "P_inertial_flap_wing",
-          "P_inertial_pitch_wing", "P_aero_flap_wing", "P_aero_pitch_wing")}
-    h = ip.inertial_time_history(v["f"], v["Phi"], v["R"], v["c_root"], v["m_w"],
-                                 samples_per_period=samples_per_period)
-    model = load_phase_model(phase_surrogate)
-    x = np.array([[aspect_ratio, k * k_convention_factor("paper", model.k_convention), v["Re"]]])
-    coeffs = model.predict(x)[0][0]                         # (quantity, 2 H + 1)
-    M_ref = ap.moment_reference(v["rho"], v["U_ref"], v["S"], v["c"])
-    cm = {q: mh.evaluate(coeffs[j], np.asarray(h["tau"]) % 1.0) for j, q in enumerate(QUANTITIES)}
-    aero = {
-        "M_flap": -cm["CM_flap"] * M_ref,                    # actuator against the air, N m
-        "M_pitch": -cm["CM_pitch"] * M_ref,
-        "p_flap": -np.asarray(h["phi_dot"]) * cm["CM_flap"] * M_ref,      # W, eq. 15 with air on wing
-        "p_pitch": -np.asarray(h["alpha_dot"]) * cm["CM_pitch"] * M_ref,
-        "label": model.manifest.get("label", phase_surrogate),
-    }
-    return v, h, aero
 
 
 def write(out, v, h, aero, docs_dir=None):
@@ -115,7 +88,7 @@ def write(out, v, h, aero, docs_dir=None):
 
 def main(argv=None):
     args, out = figure_script_args(__doc__.splitlines()[0], NAME, "coarse time grid (for the tests)", argv)
-    v, h, aero = compute(samples_per_period=40 if args.quick else 400)
+    v, h, aero = fig8_histories(samples_per_period=40 if args.quick else 400)
     v.update(mass_g=10.0, AR=4.0, k=0.2)
     png = write(out, v, h, aero, DOCS if args.docs else None)
     print(f"Fig. 8: f = {v['f']:.2f} Hz, Phi = {np.degrees(v['Phi']):.1f} deg, R = {v['R']:.4f} m; "

@@ -9,8 +9,6 @@ Usage: python runs/fig9_power_components.py [--out out/fig9_power_components] [-
 Writes fig9_power_components.png and fig9_power_components.csv to OUT.
 """
 
-import csv
-import itertools
 import os
 from pathlib import Path
 
@@ -23,43 +21,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from marsflap.campaign.run_outputs import figure_script_args, save_figure  # noqa: E402
-from marsflap.groups.hover_vehicle import solve_hover_vehicle  # noqa: E402
+from marsflap.explore.paper_figures import COMPONENTS, fig9_components, write_fig9_csv  # noqa: E402
 from marsflap.surrogate.registry import model_label  # noqa: E402
 
 NAME = "fig9_power_components"
 DOCS = Path(__file__).resolve().parents[1] / "docs" / "figures"
-MASSES_KG = (1e-3, 1e-2, 1e-1, 1.0)
-ASPECT_RATIOS = (2.0, 4.0, 6.0)
-REDUCED_FREQUENCIES = (0.2, 0.4, 0.6)
-COMPONENTS = (("P_inertial_flap", "inertial flap"), ("P_inertial_pitch", "inertial pitch"),
-              ("P_aero_flap", "aero flap"), ("P_aero_pitch", "aero pitch"))
-COLUMNS = ("Re", "f", "Phi", "R", "S", "m_w", "P_inertial_flap", "P_inertial_pitch", "P_aero_flap",
-           "P_aero_pitch", "P_inertial", "P_aero", "P_total", "P_flexible", "P_specific",
-           "P_flexible_specific")
-UNITS = {"Re": None, "f": "Hz", "Phi": "deg", "R": "m", "S": "m**2", "m_w": "kg", "P_specific": "W/kg",
-         "P_flexible_specific": "W/kg"}
-
-
-def compute(masses=MASSES_KG, aspect_ratios=ASPECT_RATIOS, ks=REDUCED_FREQUENCIES):
-    cases = np.array(list(itertools.product(masses, aspect_ratios, ks)))
-    prob = solve_hover_vehicle(cases[:, 0], cases[:, 1], cases[:, 2])
-    data = {"mass_kg": cases[:, 0], "aspect_ratio": cases[:, 1], "k": cases[:, 2]}
-    for name in COLUMNS:
-        data[name] = prob.get_val(name, units=UNITS.get(name, "W")) if UNITS.get(name, "W") else prob.get_val(name)
-    return data
-
-
-def write_csv(path, data):
-    keys = list(data)
-    header = [k if k in ("mass_kg", "aspect_ratio", "k", "Re") else f"{k}_{UNITS.get(k, 'W')}".replace("**", "").replace("/", "_per_")
-              for k in keys]
-    with open(path, "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(header)
-        for row in zip(*(np.asarray(data[k]) for k in keys)):
-            w.writerow([f"{x:.6g}" for x in row])
-
-
 def plot(path, data, docs_dir=None):
     masses = sorted(set(data["mass_kg"]))
     fig, axes = plt.subplots(1, len(masses), figsize=(3.4 * len(masses), 4.2), sharey=False, squeeze=False)
@@ -83,8 +49,8 @@ def plot(path, data, docs_dir=None):
 
 def main(argv=None):
     args, out = figure_script_args(__doc__.splitlines()[0], NAME, "8-case corner subset of the design space", argv)
-    data = compute((1e-3, 1e-1), (2.0, 6.0), (0.2, 0.6)) if args.quick else compute()
-    write_csv(out / f"{NAME}.csv", data)
+    data = fig9_components((1e-3, 1e-1), (2.0, 6.0), (0.2, 0.6)) if args.quick else fig9_components()
+    write_fig9_csv(out / f"{NAME}.csv", data)
     png = out / f"{NAME}.png"
     plot(png, data, DOCS if args.docs else None)
     ref = np.flatnonzero((data["mass_kg"] == 1e-2) & (data["aspect_ratio"] == 4.0) & (data["k"] == 0.2))
