@@ -28,15 +28,9 @@ os.environ.setdefault("OPENMDAO_REPORTS", "0")
 import numpy as np  # noqa: E402
 
 from marsflap.cli_arguments import parse_mass  # noqa: E402
-from marsflap.explore.design_limits import MACH_LIMIT_DEFAULT, MACH_MIN_DEFAULT, RE_MAX_DEFAULT  # noqa: E402
-from marsflap.explore.grid_check import brute_force, compare_with_grid  # noqa: E402
-from marsflap.explore.optimise import (build_design_problem, finite_difference_check, non_dominated,  # noqa: E402
-                                       pareto_front, run_design)
+from marsflap.explore.design_limits import RE_MAX_DEFAULT  # noqa: E402
+from marsflap.explore.optimisation_study import optimisation_study  # noqa: E402
 from marsflap.campaign.run_outputs import machine_info, output_dir, write_csv, write_json  # noqa: E402
-from marsflap.physics.power import BATTERY_SPECIFIC_ENERGY_DEFAULT, flight_time  # noqa: E402
-
-#: the free tip Mach number's bounds; the grid takes the lowest feasible M in them at each (AR, k)
-MACH_BOUNDS_FREE = (MACH_MIN_DEFAULT, MACH_LIMIT_DEFAULT)
 
 
 def parse_args(argv=None):
@@ -117,68 +111,17 @@ def main(argv=None):
     a = parse_args(argv)
     out = output_dir("optimise_design", a.out)
     m = a.mass
-    drivers = ("SLSQP", "IPOPT") if a.driver == "both" else (a.driver,)
-    mach_levels = MACH_BOUNDS_FREE if a.free_mach else (0.1,)
-    summary = {"mass_kg": m, "free_mach": a.free_mach, "payload_fraction_required": a.payload_fraction,
-               "re_max": RE_MAX_DEFAULT, "phi_max_deg": 90.0, "grid_levels": a.grid,
-               "mach_levels_grid": list(mach_levels), "max_local_mach": a.max_local_mach, "inertia": a.inertia,
-               "machine": machine_info(), "problems": {}}
-    extra = dict(max_local_mach=a.max_local_mach, inertia=a.inertia)
-    all_agree = True
-    grids = {}
-    for objective, payload in (("specific_power", None), ("flight_time", a.payload_fraction * m)):
-        best, grid, grid_s = brute_force(m, objective, payload, n_ar=a.grid, n_k=a.grid,
-                                         **({"mach_bounds": MACH_BOUNDS_FREE} if a.free_mach else {}), **extra)
-        grids[objective] = (best, grid)
-        entry = {"grid_best": {k: v for k, v in best.items()}, "grid_wall_s": grid_s, "grid_points": len(grid["Re"]),
-                 "optima": {}}
-        for drv in drivers:
-            design = build_design_problem(m, objective, payload=payload, free_mach=a.free_mach, driver=drv, **extra)
-            res = run_design(design)
-            cmp = compare_with_grid(res, best, objective)
-            all_agree &= cmp["agree"] and res["success"]
-            res["comparison_with_grid"] = cmp
-            entry["optima"][drv] = res
-            if objective == "flight_time" and drv == drivers[0]:
-                summary["total_derivative_check"] = finite_difference_check(design.problem)
-            print(f"({'a' if objective == 'specific_power' else 'b'}) {objective:15s} {drv:5s}: AR {res['aspect_ratio']:.4f} "
-                  f"k {res['reduced_frequency']:.4f} M {res['mach_max']:.4f} M_local {res['local_mach_max']:.4f} mu {res['battery_fraction']:.4f} -> "
-                  f"P* {res['P_specific_W_per_kg']:.5g} W/kg, t_f {res['flight_time_min']:.5g} min, Re {res['Re']:.0f} "
-                  f"[{res['wall_s']:.2f} s, {res['model_evals']} model / {res['deriv_evals']} derivative evaluations]; "
-                  f"grid best AR {best['aspect_ratio']:.3f} k {best['reduced_frequency']:.3f}: "
-                  f"{'agree' if cmp['agree'] else 'DISAGREE'} (objective {cmp['relative_difference']:+.2e} relative)")
-        summary["problems"][objective] = entry
-    # Pareto front: payload vs flight time
-    fracs = np.linspace(0.0, 0.9, a.pareto_points)
-    front = pareto_front(m, fracs, free_mach=a.free_mach, driver=drivers[0], progress=not a.no_progress, **extra)
-    best_sp, grid_sp = grids["specific_power"]
-    feas = grid_sp["feasible"]
-    mus = np.linspace(0.0, 1.0, 41)
-    P = grid_sp["P_total_W"][feas]
-    cloud_mu = np.repeat(mus[None, :], len(P), axis=0).ravel()
-    cloud_P = np.repeat(P[:, None], len(mus), axis=1).ravel()
-    cloud_tf = flight_time(cloud_P, m, cloud_mu, BATTERY_SPECIFIC_ENERGY_DEFAULT) / 60.0    # eq. 21, min
-    cloud_payload = (1.0 - cloud_mu) * m
-    nd = non_dominated(cloud_payload, cloud_tf)
-    # each front point vs the best grid design at the same payload (mu = 1 - payload/m)
-    front_check = []
-    for r in front:
-        tf_grid = float(np.max(flight_time(P, m, 1.0 - r["payload_fraction_required"], BATTERY_SPECIFIC_ENERGY_DEFAULT)) / 60.0)
-        front_check.append({"payload_kg": r["payload_kg"], "flight_time_min": r["flight_time_min"],
-                            "grid_best_flight_time_min": tf_grid,
-                            "relative_gain_over_grid": (r["flight_time_min"] - tf_grid) / tf_grid if tf_grid else 0.0,
-                            "success": r["success"]})
-    front_ok = all(c["success"] and c["relative_gain_over_grid"] >= -1e-6 for c in front_check)
-    all_agree &= front_ok
-    summary["pareto_front"] = front_check
+    summary, front, plots, all_agree = optimisation_study(
+        m, a.payload_fraction, a.free_mach, a.max_local_mach, a.inertia, a.driver, a.grid, a.pareto_points,
+        progress=not a.no_progress, machine=machine_info())
+    front_ok = all(c["success"] and c["relative_gain_over_grid"] >= -1e-6 for c in summary["pareto_front"])
     write_csv(out / "pareto.csv", {k: [r[k] for r in front] for k in
                                    ("payload_fraction_required", "payload_kg", "flight_time_min", "battery_fraction",
                                     "aspect_ratio", "reduced_frequency", "mach_max", "P_total_W", "success")})
     title = f"m = {m * 1e3:g} g on Mars{' (M_max free)' if a.free_mach else ', M_max = 0.1'}"
-    plot_pareto(cloud_payload, cloud_tf, nd, front, out / "pareto.png", title)
-    plot_landscape(grid_sp, summary["problems"]["specific_power"]["optima"], best_sp, out / "landscape.png",
-                   title + ": <P*> over the training domain")
-    summary["all_agree"] = bool(all_agree)
+    plot_pareto(*plots["cloud"], front, out / "pareto.png", title)
+    plot_landscape(plots["grid_sp"], summary["problems"]["specific_power"]["optima"], plots["best_sp"],
+                   out / "landscape.png", title + ": <P*> over the training domain")
     write_json(out / "summary.json", summary)
     tc = summary["total_derivative_check"]
     print(f"compute_totals of flight_time w.r.t. (AR, k): {tc['analytic_s'] * 1e3:.1f} ms analytic vs "
