@@ -12,7 +12,6 @@ Writes cases.sqlite, family.csv, summary.json and fig5_family.png under OUT.
 """
 
 import argparse
-import math
 import os
 import sys
 
@@ -20,15 +19,8 @@ os.environ.setdefault("OPENMDAO_REPORTS", "0")
 
 import numpy as np  # noqa: E402
 
-from marsflap.explore.doe import FAMILY_OUTPUTS, family_cases, read_doe, run_doe, solve_vectorised  # noqa: E402
+from marsflap.explore.family import FAMILY_CSV_ORDER, PHI_LIMIT_DEG, RE_LIMIT, family_study  # noqa: E402
 from marsflap.campaign.run_outputs import output_dir, write_csv, write_json  # noqa: E402
-
-#: the insect-regime limits drawn on the figure (section 3.1 of the paper): Re of insects <~ 10^4,
-#: and a flapping amplitude of at most 90 deg (eq. 13 with a 180-deg stroke)
-RE_LIMIT = 1.0e4
-PHI_LIMIT_DEG = 90.0
-COMPARED = ("Re", "CL", "c", "R", "S", "f", "Phi", "P_total", "P_specific", "flight_time")
-
 
 def parse_args(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -83,34 +75,14 @@ def plot_family(fam, path):
 def main(argv=None):
     a = parse_args(argv)
     out = output_dir("family_of_solutions", a.out)
-    cases = family_cases(a.n_mass)
-    rec, doe_s, _ = run_doe(cases, out / "cases.sqlite", domain_check="raise", progress=not a.no_progress,
-                            name="family")
-    fam = read_doe(rec)
-    vec, vec_s, _ = solve_vectorised(cases, domain_check="warn")
+    fam, summary, worst = family_study(a.n_mass, out / "cases.sqlite", progress=not a.no_progress)
     ok = fam["success"]
-    diff = {k: float(np.nanmax(np.abs(fam[k][ok] / vec[k][ok] - 1.0))) if ok.any() else math.nan
-            for k in COMPARED}
-    worst = max(diff.values()) if ok.any() else math.nan
-    faster = "vectorised" if vec_s < doe_s else "DOEDriver"
-    fam["vectorised_R_m"] = vec["R"]
-    write_csv(out / "family.csv", fam, order=["mass", "aspect_ratio", "reduced_frequency", "success",
-                                              *FAMILY_OUTPUTS, "vectorised_R_m", "msg"])
-    summary = {
-        "cases": len(cases), "succeeded": int(ok.sum()), "failed": int((~ok).sum()),
-        "failed_messages": [m for m, s in zip(fam["msg"], ok) if not s][:10],
-        "doe_wall_s": doe_s, "doe_per_case_ms": 1e3 * doe_s / len(cases),
-        "vectorised_wall_s": vec_s, "faster": faster, "speed_ratio": max(doe_s, vec_s) / min(doe_s, vec_s),
-        "max_relative_difference_doe_vs_vectorised": diff,
-        "Re_range": [float(np.nanmin(fam["Re"])), float(np.nanmax(fam["Re"]))],
-        "designs_above_Re_limit": int(np.sum(fam["Re"][ok] > RE_LIMIT)),
-        "Phi_range_deg": [float(np.nanmin(fam["Phi"])), float(np.nanmax(fam["Phi"]))],
-        "battery_fraction": 0.5,
-    }
+    write_csv(out / "family.csv", fam, order=FAMILY_CSV_ORDER)
     write_json(out / "summary.json", summary)
     plot_family(fam, out / "fig5_family.png")
-    print(f"{len(cases)} designs: DOEDriver {doe_s:.2f} s ({summary['doe_per_case_ms']:.1f} ms/case), "
-          f"vectorised {vec_s:.2f} s: the {faster} solve is {summary['speed_ratio']:.1f}x faster")
+    print(f"{summary['cases']} designs: DOEDriver {summary['doe_wall_s']:.2f} s ({summary['doe_per_case_ms']:.1f} ms/case), "
+          f"vectorised {summary['vectorised_wall_s']:.2f} s: the {summary['faster']} solve is "
+          f"{summary['speed_ratio']:.1f}x faster")
     print(f"largest relative difference DOE vs vectorised: {worst:.2e}; {summary['failed']} failed case(s)")
     print(f"Re {summary['Re_range'][0]:.0f}-{summary['Re_range'][1]:.0f}, "
           f"{summary['designs_above_Re_limit']} design(s) above Re = {RE_LIMIT:g}")
