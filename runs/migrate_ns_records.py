@@ -12,13 +12,11 @@ Usage: python runs/migrate_ns_records.py [--check] [DIR ...]   (--check: report,
 """
 
 import argparse
-import json
 import sys
-import tempfile
 from pathlib import Path
 
 from marsflap.campaign import records
-from marsflap.campaign.database import write_dataset
+from marsflap.campaign.records_migration import check_dataset, migrate_dir
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "runs" / "results"
@@ -29,39 +27,6 @@ def record_dirs():
     dirs = [RESULTS / n / "cases" for n in TRAINING_SETS] + [RESULTS / "fig6_ns" / "cases"]
     dirs += sorted(p for p in (RESULTS / "resolution_study").glob("**/cases") if p.is_dir())
     return [d for d in dirs if d.is_dir()]
-
-
-def migrate_dir(directory, write=True):
-    """Migrate every legacy record in ``directory``; returns {kind: count} (kind 'schema-2' for
-    records already migrated)."""
-    counts = {}
-    for path in sorted(Path(directory).glob("*.json")):
-        try:
-            data = json.loads(path.read_text())
-            kind = "schema-2" if "schema_version" in data else records.legacy_kind(data)
-            if kind == "schema-2":
-                records.validate(data)
-            else:
-                rec = records.from_legacy(data, path.stem)
-        except (ValueError, KeyError, TypeError) as exc:
-            raise records.RecordError(f"{path.name}: {exc}") from None
-        counts[kind] = counts.get(kind, 0) + 1
-        if kind == "schema-2":
-            continue
-        if write:
-            records.write_record(path, rec)
-    return counts
-
-
-def check_dataset(results_dir):
-    """Rebuild the data set of a training-set directory into a temporary folder; True when its CSV
-    equals the committed one byte for byte."""
-    committed = Path(results_dir) / "navier_stokes.csv"
-    with tempfile.TemporaryDirectory() as tmp:
-        tmp = Path(tmp)
-        (tmp / "cases").symlink_to(Path(results_dir).resolve() / "cases")
-        write_dataset(tmp)
-        return (tmp / "navier_stokes.csv").read_bytes() == committed.read_bytes()
 
 
 def main(argv=None):
