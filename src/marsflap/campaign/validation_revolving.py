@@ -58,6 +58,7 @@ def dickinson_1999(a_deg):
 
 
 def design():
+    """The dimensional case: c = 0.1 m, U(R2) = 1 m/s, rho = 1 (only Re and the kinematics matter)."""
     c, rho, u = 0.1, 1.0, 1.0                       # m, kg/m^3, m/s: only Re matters
     R = AR * c
     R2 = 0.5 * R
