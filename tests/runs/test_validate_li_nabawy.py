@@ -4,16 +4,13 @@ whole chain on the tiny mesh (records written and read back)."""
 
 import json
 import math
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from marsflap.cfd.testing import require_openfoam
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from script_loader import load_script  # noqa: E402
+from script_loader import load_script
 
 
 @pytest.fixture(scope="module")
