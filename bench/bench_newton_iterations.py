@@ -23,7 +23,7 @@ import numpy as np  # noqa: E402
 
 from marsflap.campaign.run_outputs import machine_info, write_json  # noqa: E402
 from _common import run_context  # noqa: E402
-from marsflap.groups.problem import build_problem, newton_iterations, set_inputs  # noqa: E402
+from marsflap.problems import build_problem, newton_iterations, set_inputs  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 

@@ -106,7 +106,7 @@ def numpy_newton(mass, AR, k, ens, consts, maxiter=30):
 def openmdao_solve(mass, AR, k):
     import openmdao.api as om
 
-    from marsflap.groups.problem import build_problem, newton_iterations, set_inputs
+    from marsflap.problems import build_problem, newton_iterations, set_inputs
     prob = build_problem("sizing", len(mass))
     t0 = time.perf_counter()
     prob.setup()

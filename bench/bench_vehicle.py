@@ -57,7 +57,7 @@ def _load():
 
 def solve_timed(model, mass, AR, k, repeat):
     """Set-up, first and best further run_model times of one marsflap Problem; returns (prob, record)."""
-    from marsflap.groups.problem import build_problem, set_inputs
+    from marsflap.problems import build_problem, set_inputs
     prob = build_problem(model, len(mass))
     t0 = time.perf_counter()
     prob.setup()

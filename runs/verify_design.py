@@ -23,7 +23,7 @@ from pathlib import Path
 os.environ.setdefault("OPENMDAO_REPORTS", "0")
 
 from marsflap.components.navier_stokes_verification import NavierStokesVerification  # noqa: E402
-from marsflap.groups.problem import build_problem  # noqa: E402
+from marsflap.problems import build_problem  # noqa: E402
 from marsflap.cfd.settings import LEVELS, recorded_level  # noqa: E402
 from marsflap.cfd.plots import plot_flow_slice, plot_lift_history  # noqa: E402
 from marsflap.cfd.integrity import finished_results  # noqa: E402

@@ -33,14 +33,7 @@ LAYERS = {
 
 #: (importing module, imported module): why it is allowed for now.  Each entry must still occur (a
 #: fixed one fails the test until it is removed here).
-KNOWN_EXCEPTIONS = {
-    ("marsflap.groups.problem", "marsflap.problems"):
-        "deprecated alias of marsflap.problems: runs/ and bench/ scripts import the builder from "
-        "marsflap.groups.problem; remove with the alias when they import marsflap.problems",
-    ("marsflap.groups.hover_vehicle", "marsflap.problems"):
-        "deprecated alias solve_hover_vehicle (a module __getattr__): runs/ fig scripts import it from "
-        "marsflap.groups.hover_vehicle; remove when they import marsflap.problems or marsflap.api",
-}
+KNOWN_EXCEPTIONS = {}
 
 #: the most lines a module under src/marsflap may have (issue 21, item 4)
 MAX_MODULE_LINES = 450

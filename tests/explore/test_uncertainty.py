@@ -8,7 +8,7 @@ import pytest
 
 from marsflap.explore import uncertainty as u
 from marsflap.explore.sizing import size_design
-from marsflap.groups.problem import solve_problem
+from marsflap.problems import solve_problem
 from marsflap.surrogate.registry import describe
 
 DESIGN = dict(mass=np.array([0.01]), aspect_ratio=np.array([4.0]), reduced_frequency=np.array([0.2]),

@@ -109,15 +109,3 @@ def test_only_the_builder_constructs_a_problem():
                                                    or getattr(node.func, "id", None) == "Problem"):
                     hits.append(f"{rel}:{node.lineno}")
     assert not hits, "om.Problem built outside marsflap.groups.subproblem:\n" + "\n".join(hits)
-
-
-def test_the_old_import_paths_still_work():
-    """runs/ and bench/ import the builder from marsflap.groups.problem and solve_hover_vehicle from
-    marsflap.groups.hover_vehicle (deprecated aliases, see tests/test_architecture.py)."""
-    import marsflap.groups.hover_vehicle as hv
-    import marsflap.groups.problem as old
-    import marsflap.problems as new
-    assert old.build_problem is new.build_problem and old.solve_problem is new.solve_problem
-    assert hv.solve_hover_vehicle is new.solve_hover_vehicle
-    with pytest.raises(AttributeError, match="no attribute 'nothing'"):
-        hv.nothing

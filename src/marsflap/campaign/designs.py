@@ -119,7 +119,7 @@ def sized_design(mass=0.01, aspect_ratio=4.0, k=0.2, fixed_cl=None, convention="
     import os
 
     if fixed_cl is None:
-        from marsflap.groups.problem import solve_problem
+        from marsflap.problems import solve_problem
 
         os.environ.setdefault("OPENMDAO_REPORTS", "0")
         prob = solve_problem("sizing", {"mass": mass, "aspect_ratio": aspect_ratio, "reduced_frequency": k})

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from marsflap.groups.hover_vehicle import solve_hover_vehicle
+from marsflap.problems import solve_hover_vehicle
 
 from .sizing import size_design
 

@@ -10,7 +10,7 @@ import itertools
 
 import numpy as np
 
-from marsflap.groups.hover_vehicle import solve_hover_vehicle
+from marsflap.problems import solve_hover_vehicle
 from marsflap.physics import axis_power as ap
 from marsflap.physics import inertial_power as ip
 from marsflap.physics import moment_harmonics as mh

@@ -200,13 +200,3 @@ def inertia_report(prob, prefix=""):
         out[model] = 2.0 * (P_flap + P_pitch)
     return [{"P_inertial_paper_W": float(p), "P_inertial_rigid_body_W": float(r),
              "rigid_body_over_paper": float(r / p)} for p, r in zip(out["paper"], out["rigid-body"])]
-
-
-def __getattr__(name):
-    """``solve_hover_vehicle``, a deprecated alias of :func:`marsflap.problems.solve_hover_vehicle`
-    (building and solving problems lives above the groups) that ``runs/`` scripts still import from
-    here; it goes when none does."""
-    if name == "solve_hover_vehicle":
-        from ..problems import solve_hover_vehicle
-        return solve_hover_vehicle
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
