@@ -1,14 +1,5 @@
-"""How much the 36 designs of Pohly et al. (2021), Table 3, change between the two averaging windows
-of the NS <CL>: periods 2..n (the periodic state; marsflap's shipped 'navier-stokes' model) and the
-first two periods (the paper's eq. 2, start-up included; 'navier-stokes-first-two-periods').
-
-Both designs come from the full vehicle model (HoverVehicle, mars-paper, the paper's eq. 13, battery
-fraction 0.5, domain_check 'warn' as in runs/design_space_table.py).  The aerodynamic power
-coefficients of both come from the periodic-state C_P networks ('navier-stokes'): the NS records
-hold no first-two-period C_P, so the power differences below are those of the changed wing size and
-frequency only.  ``L/W periodic`` is the lift-to-weight ratio, in the periodic state, of the design
-sized with the first-two-period <CL>: <CL>_2..n(AR, k, Re_first-two) / <CL>_first-two -- how far a
-design sized the paper's way sits from hover once the flow is periodic.
+"""Table 3 under the two averaging windows of the NS <CL> (periods 2..n against the paper's first
+two periods): the table of :mod:`marsflap.explore.averaging_windows`, which says what it holds.
 
 Usage: python runs/averaging_window_table3.py [--out runs/results/averaging_window] [--reduced]
 Writes table3_windows.csv and table3_windows.md under OUT.

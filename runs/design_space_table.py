@@ -1,13 +1,6 @@
-"""The 36-case design space of Pohly et al. (2021), Table 3 (m = 1, 10, 100, 1000 g x AR 2, 4, 6 x
-k 0.2, 0.4, 0.6), with wing size, kinematics, power (eq. 15-19) and flight time (eq. 21) at a stated
-battery fraction; and the paper's Table 4: the 1 g and 10 g Mars designs beside a bumblebee and a
-hummingbird hovering on Earth.
-
-All numbers come from the full vehicle model (HoverVehicle).  For the animals the table gives the
-literature morphology and kinematics (marsflap.physics.animals, sources there), the dimensionless
-parameters they imply, and HoverVehicle's design for the same m, AR, k and tip Mach number on Earth
-(atmosphere 'earth-isa', the consistent form of eq. 13, which the animals' measured k obeys), to show
-how close the sizing comes to the animal.
+"""The 36-case design space of Pohly et al. (2021), Table 3, and its Table 4 (the 1 g and 10 g Mars
+designs beside a bumblebee and a hummingbird): the tables of :mod:`marsflap.explore.design_space`,
+which says what they hold and where the animals' data come from.
 
 Usage: python runs/design_space_table.py [--out out/design_space_table] [--battery-fraction 0.5]
                                          [--reduced]

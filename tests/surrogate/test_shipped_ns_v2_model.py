@@ -18,7 +18,8 @@ from marsflap.surrogate.registry import DEFAULT_MODEL, MODELS, describe, load_en
 
 ROOT = Path(__file__).resolve().parents[2]
 V2_DATA = ROOT / "runs" / "results" / "ns_database_v2" / "navier_stokes.csv"
-RECORDED_METRICS = ROOT / "runs" / "results" / "ns_surrogate_v2" / "metrics.json"
+RECORDED_METRICS = {"navier-stokes-v2": ROOT / "runs" / "results" / "ns_surrogate_v2" / "metrics.json",
+                    "navier-stokes-v3": ROOT / "runs" / "results" / "ns_surrogate_v3" / "metrics.json"}
 CORRECTION = ROOT / "runs" / "results" / "mesh_correction" / "correction.json"
 X = np.array([[4.0, 0.2, 853.47], [2.0, 0.6, 12000.0], [6.0, 0.4, 200.0]])
 
@@ -55,14 +56,15 @@ def test_trained_on_the_complete_v2_database_times_the_committed_correction():
     assert np.all(ratio > 0.9) and np.all(ratio < 1.3) and np.ptp(ratio) > 1e-3
 
 
-def test_held_out_errors_of_the_means_and_histories_are_recorded():
-    rec = json.loads(RECORDED_METRICS.read_text())
+@pytest.mark.parametrize("model", ["navier-stokes-v2", "navier-stokes-v3"])
+def test_held_out_errors_of_the_means_and_histories_are_recorded(model):
+    rec = json.loads(RECORDED_METRICS[model].read_text())
     assert rec["complete"] and rec["installed"] and rec["n_cases"] == 125
     for output in ns_source.OUTPUTS:
-        shipped = load_ensemble("navier-stokes-v2", output).manifest["metrics"]["test_eq7"]
+        shipped = load_ensemble(model, output).manifest["metrics"]["test_eq7"]
         assert rec["metrics"][output]["test_eq7"] == pytest.approx(shipped, rel=1e-12)
     assert rec["metrics"]["CL"]["test_eq7"]["max_percent"] < 8.8       # the paper's network: 8.8 %
-    phase = load_phase_model("navier-stokes-v2")
+    phase = load_phase_model(model)
     assert phase.manifest["metrics"]["test"] == rec["phase_metrics"]["test"]
     t = phase.manifest["metrics"]["test"]
     assert t["CL_mean_eq7"]["max_percent"] < 3.0
@@ -70,22 +72,32 @@ def test_held_out_errors_of_the_means_and_histories_are_recorded():
     assert t["CL_history_rms_over_amplitude"]["max"] < 0.05
 
 
-def test_golden_predictions_pin_the_shipped_weights():
-    for output, golden in GOLDEN.items():
-        mean, std = load_ensemble("navier-stokes-v2", output).predict(X)
-        np.testing.assert_allclose(mean, golden, rtol=1e-10, err_msg=output)
+@pytest.mark.parametrize("model", ["navier-stokes-v2", "navier-stokes-v3"])
+def test_golden_predictions_pin_the_shipped_weights(model):
+    golden, golden_phase_a0 = GOLDEN[model]
+    for output, values in golden.items():
+        mean, std = load_ensemble(model, output).predict(X)
+        np.testing.assert_allclose(mean, values, rtol=1e-10, err_msg=output)
         assert np.all(std < 0.05 * np.abs(mean))
-    coeffs, std = load_phase_model("navier-stokes-v2").predict(X)[:2]
-    np.testing.assert_allclose(coeffs[:, 0, 0], GOLDEN_PHASE_CL_A0, rtol=1e-10)
+    coeffs, std = load_phase_model(model).predict(X)[:2]
+    np.testing.assert_allclose(coeffs[:, 0, 0], golden_phase_a0, rtol=1e-10)
     # the phase model's cycle mean and the <CL> network are trained on the same corrected means
-    np.testing.assert_allclose(coeffs[:, 0, 0], GOLDEN["CL"], rtol=0.03)
+    np.testing.assert_allclose(coeffs[:, 0, 0], golden["CL"], rtol=0.03)
 
 
-# pinned from the shipped weights (regenerate with runs/train_ns_surrogate.py --mesh-correction ... --phase
-# --install and update)
+# pinned from the shipped weights: v2 from runs/train_ns_surrogate.py --mesh-correction
+# runs/results/mesh_correction/correction.json --phase --install; v3 from --dataset
+# runs/results/ns_database_v2/navier_stokes.csv --mesh-correction runs/results/mesh_correction_v3/correction.json
+# --phase --install --install-as navier-stokes-v3 (regenerate and update when a model is retrained)
 GOLDEN = {
-    "CL": [1.0747850489635125, 3.037401563230067, 1.8027000468104089],
-    "CP_aero_flap": [1.0872860877343957, 2.0880314149682957, 1.5293460207843197],
-    "CP_aero_pitch": [0.4258841376030375, 10.62092333460553, 3.941693424375763],
+    "navier-stokes-v2": ({
+        "CL": [1.0747850489635125, 3.037401563230067, 1.8027000468104089],
+        "CP_aero_flap": [1.0872860877343957, 2.0880314149682957, 1.5293460207843197],
+        "CP_aero_pitch": [0.4258841376030375, 10.62092333460553, 3.941693424375763],
+    }, [1.0748290694982072, 3.0468099059507825, 1.800907409769522]),
+    "navier-stokes-v3": ({
+        "CL": [1.0624799521490165, 3.0253276427250397, 1.7959257427002786],
+        "CP_aero_flap": [1.0762310060826095, 2.3791978006639294, 1.5266321726481966],
+        "CP_aero_pitch": [0.41210049347123084, 10.713130741383644, 3.9366747443854857],
+    }, [1.0635850648060945, 3.037805753176872, 1.7939171028215393]),
 }
-GOLDEN_PHASE_CL_A0 = [1.0748290694982072, 3.0468099059507825, 1.800907409769522]
