@@ -5,7 +5,8 @@ import openmdao.api as om
 import pytest
 from openmdao.utils.assert_utils import assert_check_totals
 
-from marsflap.groups.hover_vehicle import HoverVehicle, solve_hover_vehicle
+from marsflap.groups.hover_vehicle import HoverVehicle
+from marsflap.problems import solve_hover_vehicle
 
 OF = ["P_total", "P_total_upper_bound", "flight_time", "flight_time_flexible"]
 WRT = ["mass", "aspect_ratio", "reduced_frequency"]
