@@ -41,28 +41,20 @@ DOMAIN_HINT = ("Set domain_check='warn' to accept extrapolation.",
 def _size(args):
     import openmdao.api as om
     from .api import size_design
-    from .surrogate.registry import describe, missing_output_message
+    from .surrogate.registry import DEFAULT_MODEL, describe
     power = _has_power_model()
     power_missing = None
-    if power and args.power_model == "upper-bound":   # eq16-18 takes the aerodynamic terms from the phase model
-        # a model trained on only some outputs still sizes; the power model says what it lacks
-        power_model = args.power_surrogate or args.surrogate
-        power_missing = missing_output_message(power_model, ("CP_aero_flap", "CP_aero_pitch"), "the power model")
-        if power_missing and args.power_surrogate:
-            raise ValueError(f"--power-surrogate: {power_missing}")
-        if power_missing:
-            power_missing += "; give a model that has them with --power-surrogate (e.g. navier-stokes)"
-        power = power_missing is None
-    phase = args.phase_surrogate or args.power_surrogate or args.surrogate     # eq16-18's moments
-    if power and args.power_model == "eq16-18":       # the phase model must exist
-        from .surrogate.phase_model import MANIFEST, has_phase_model
-        if not has_phase_model(phase):
-            power_missing = (f"surrogate model {phase!r} has no phase-resolved networks ({MANIFEST}), which the "
-                             "power model eq16-18 needs")
-            if args.phase_surrogate:
-                raise ValueError(f"--phase-surrogate: {power_missing}")
-            power_missing += ("; give a model that has them with --phase-surrogate (e.g. navier-stokes-v2) or "
-                              "use --power-model upper-bound")
+    phase_model_name = args.phase_surrogate or args.power_surrogate or args.surrogate     # eq16-18's moments
+    if power:                 # the same check HoverVehicle makes; here it sizes without power instead
+        from .groups.hover_vehicle import missing_power_inputs
+        missing = missing_power_inputs(args.power_model, args.surrogate, args.power_surrogate, args.phase_surrogate)
+        if missing:
+            option, power_missing = missing
+            flag = "--" + option.replace("_", "-")
+            if getattr(args, option):          # the model the user named lacks it: an error
+                raise ValueError(f"{flag}: {power_missing}")
+            power_missing += (f"; give a model that has them with {flag} (e.g. {DEFAULT_MODEL})"
+                              + (" or use --power-model upper-bound" if args.power_model == "eq16-18" else ""))
             power = False
     try:
         res = size_design(args.mass, args.aspect_ratio, args.reduced_frequency, mach_max=args.mach_max,
@@ -89,7 +81,7 @@ def _size(args):
         if args.power_model == "eq16-18":
             record["P_total_upper_bound_W"] = float(res["P_total_upper_bound_W"][0])
             from .surrogate.phase_model import load_phase_model
-            record["phase_surrogate"] = load_phase_model(phase).manifest.get("label", phase)
+            record["phase_surrogate"] = load_phase_model(phase_model_name).manifest.get("label", phase_model_name)
         record.update({key: float(res[key][0]) for key in ("P_inertial_paper_W", "P_inertial_rigid_body_W")})
         record["local_mach_limit"] = float(res["local_mach_limit"])
         record["local_mach_exceeded"] = bool(res["local_mach_exceeded"][0])

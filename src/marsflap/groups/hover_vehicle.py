@@ -18,7 +18,7 @@ from ..components.flapping_power import FlappingPower
 from ..components.local_mach import LocalMach
 from ..physics import inertial_power as ip
 from ..physics.power import POWER_MODEL_DEFAULT, POWER_MODELS
-from ..surrogate.registry import missing_output_message
+from ..surrogate.registry import DEFAULT_MODEL, missing_output_message
 from ..variables import VARIABLES, report_keys
 from .hover_sizing import HoverSizing, declare_sizing_options
 from ..components.waveform_options import declare_waveform_options
@@ -48,7 +48,7 @@ class HoverVehicle(om.Group):
     power, eq. 15-18, from the phase-resolved aerodynamic moments of
     :class:`~marsflap.components.aero_moment_harmonics.AeroMomentHarmonics`, whose model is
     ``phase_surrogate`` (default: ``power_surrogate`` or ``surrogate``); it must hold a phase model, e.g.
-    'navier-stokes-v2' or 'quasi-steady' (low fidelity)) or 'upper-bound' (the four positive parts summed,
+    'navier-stokes-v3' or 'quasi-steady' (low fidelity)) or 'upper-bound' (the four positive parts summed,
     C_P from the power networks).  None (the default) is :data:`marsflap.physics.power.POWER_MODEL_DEFAULT`,
     or 'upper-bound' with ``aero_power_source='input'``.  With 'eq16-18' the aerodynamic (flexible-wing)
     powers come from the same histories, ``P_total_upper_bound`` is output beside ``P_total`` and
@@ -118,8 +118,9 @@ class HoverVehicle(om.Group):
                                                  "CM_pitch_harmonics_std", ("out_of_domain", "aero_out_of_domain")])
         elif o["aero_power_source"] == "surrogate":
             cp_model = o["power_surrogate"] or o["surrogate"]
-            msg = missing_output_message(cp_model, AeroPowerCoefficients.OUTPUTS,
-                                         "the power model (HoverVehicle, aero_power_source='surrogate')")
+            missing = missing_power_inputs("upper-bound", o["surrogate"], o["power_surrogate"],
+                                           needed_by="the power model (HoverVehicle, aero_power_source='surrogate')")
+            msg = missing and missing[1]
             if msg:
                 raise ValueError(f"{msg}; train it, choose a power_surrogate that has it, or "
                                  f"set aero_power_source='input'")
@@ -144,14 +145,34 @@ class HoverVehicle(om.Group):
         self.set_input_defaults("mass", np.full(n, VARIABLES["mass"].default), units=VARIABLES["mass"].units)
 
 
+def missing_power_inputs(power_model, surrogate, power_surrogate=None, phase_surrogate=None,
+                         needed_by="the power model"):
+    """What the models lack for ``power_model`` with aero_power_source='surrogate': None when they
+    have it, else (option, message): the option naming the model that lacks it ('power_surrogate' or
+    'phase_surrogate') and a one-line message.  'upper-bound' needs the C_P networks of
+    ``power_surrogate`` (default ``surrogate``); 'eq16-18' the phase-resolved networks of
+    ``phase_surrogate`` (default ``power_surrogate``, then ``surrogate``).  :class:`HoverVehicle`
+    raises with it; the command line uses it to size without power instead."""
+    from ..surrogate.phase_model import MANIFEST, has_phase_model
+    if power_model == "eq16-18":
+        name = phase_surrogate or power_surrogate or surrogate
+        if has_phase_model(name):
+            return None
+        return "phase_surrogate", (f"surrogate model {name!r} has no phase-resolved networks ({MANIFEST}), "
+                                   "which the power model eq16-18 needs")
+    name = power_surrogate or surrogate
+    msg = missing_output_message(name, AeroPowerCoefficients.OUTPUTS, needed_by)
+    return None if msg is None else ("power_surrogate", msg)
+
+
 def _phase_harmonics(name):
     """Harmonic order of the phase model of model ``name`` (a clear error when it has none)."""
-    from ..surrogate.phase_model import MANIFEST, has_phase_model, load_phase_model
-    if not has_phase_model(name):
-        raise ValueError(f"power_model='eq16-18': surrogate model {name!r} has no phase-resolved networks "
-                         f"({MANIFEST}); name one that has with phase_surrogate (--phase-surrogate), e.g. "
-                         "'navier-stokes-v2' or 'quasi-steady' (low fidelity), or use power_model='upper-bound' "
-                         "(--power-model upper-bound)")
+    from ..surrogate.phase_model import load_phase_model
+    missing = missing_power_inputs("eq16-18", name)
+    if missing:
+        raise ValueError(f"power_model='eq16-18': {missing[1]}; name one that has them with phase_surrogate "
+                         f"(--phase-surrogate), e.g. '{DEFAULT_MODEL}' or 'quasi-steady' (low fidelity), "
+                         "or use power_model='upper-bound' (--power-model upper-bound)")
     return load_phase_model(name).n_harmonics
 
 
