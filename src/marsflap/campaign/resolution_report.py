@@ -78,7 +78,7 @@ def _markdown(rows, summary, results):
              f"machine shared with other work (wall times are therefore upper bounds).", "",
              *([f"Local refinement '{d['refinement']}': every level's background (cells/chord below) "
                 f"plus {REFINEMENTS[d['refinement']]} further level(s), each halving the cell size, "
-                f"around the leading edge, trailing edge and tip (marsflap.cfd.case.EDGE_HALF_WIDTH).",
+                f"around the leading edge, trailing edge and tip (marsflap.cfd.mesh_layout.EDGE_HALF_WIDTH).",
                 ""] if d.get("refinement") else []),
              f"<CL> is the mean over period 2 of a {N_PERIODS}-period run (period 1 carries the "
              f"impulsive start).", "",
