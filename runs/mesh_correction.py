@@ -30,7 +30,6 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from marsflap.campaign import correction_cost as cc  # noqa: E402
 from marsflap.campaign import mesh_correction as mc  # noqa: E402
