@@ -25,10 +25,12 @@ Plain numpy on recorded numbers; no NS run.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 from .mesh_correction import combined_error, fit_correction
-from .mesh_ladders import CORRECTION_FAMILY, QUANTITIES, correction_points
+from .mesh_ladders import CORRECTION_FAMILY, QUANTITIES, best_estimate, correction_points
 from . import records as rec_mod
 
 #: the database levels the curve compares (each needs the ladders to have it)
@@ -61,7 +63,6 @@ def cost_error_curve(ladders, root, levels=CANDIDATE_LEVELS, quantities=tuple(QU
 
     Per level: only ladders that have it enter (``n_points``); a level no ladder has (or with too few
     points for a leave-one-out fit) is reported with ``error`` instead of numbers."""
-    from pathlib import Path
     root = Path(root)
     uniform = [lad for lad in ladders if lad.family == CORRECTION_FAMILY]
     out, floor = [], {}
@@ -95,8 +96,6 @@ def floor_by_finest_level(ladders, root, quantities=tuple(QUANTITIES)):
     of the finest level of each (:func:`_level_cost`).  {'n_ladders', 'studies', 'rows': [{finest,
     cost, u_target_rms: {q}, target_shift_rms: {q}}]}; target_shift_rms: rms of the relative change of
     the target from the 'fine' triple's (0 for that row)."""
-    from pathlib import Path
-    from .mesh_ladders import best_estimate
     root = Path(root)
     have = [lad for lad in ladders if lad.family == CORRECTION_FAMILY and "extra-fine" in lad.levels]
     rows = []
