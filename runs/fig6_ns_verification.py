@@ -280,7 +280,8 @@ def main(argv=None):
         def commit(index, rec):
             d = designs[index]
             msg = (f"Fig. 6 NS ({round_name}): m {d['mass'] * 1e3:g} g AR {d['aspect_ratio']:g} "
-                   f"k {d['reduced_frequency']:g}: " + (f"2<L>_NS/W {rec['lift_to_weight_NS']:.3f}, "
+                   f"k {d['reduced_frequency']:g}: " + (f"2<L>_NS/W {rec['lift_to_weight_NS']:.3f} (this level, "
+                                                        f"before any mesh correction), "
                                                         f"{rec['wall_s']:.0f} s" if rec["ok"] else "FAILED"))
             print(msg, flush=True)
             if a.commit:
