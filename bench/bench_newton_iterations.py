@@ -3,7 +3,7 @@
 slowest node of a vectorised solve).  Target (issue 6): at most 6 iterations for every design.
 
 One Problem is reused for all designs: the loop's guess_nonlinear restarts Re from eq. 1 with
-<CL> = 1 at every run, and solve_subsystems recomputes the lift before the first residual, so the
+<CL> = 1, refined by two fixed-point steps with one <CL> ensemble member, at every run, and solve_subsystems recomputes the lift before the first residual, so the
 count does not depend on the design solved before (tests/explore/test_doe.py).
 
 Usage: python bench/bench_newton_iterations.py [--masses 13] [--levels 9] [--out bench/results] [--quick]

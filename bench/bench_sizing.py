@@ -4,7 +4,8 @@
    (eq. 1, 10-12) with the numpy surrogate evaluated one design at a time;
 2. a bare numpy Newton over all designs at once on the same residual with the same analytic
    derivatives (d<CL>/dRe from the network's Jacobian), from the same initial guess as HoverSizing
-   (eq. 1 solved for Re with <CL> = 1, ``marsflap.physics.wing.explicit_reynolds``);
+   (eq. 1 solved for Re with <CL> = 1, ``marsflap.physics.wing.explicit_reynolds``, refined by two
+   fixed-point steps with the first ensemble member, ``refine_reynolds_guess``);
 3. OpenMDAO: HoverSizing(num_nodes=N) solved by its NewtonSolver (solve_subsystems, DirectSolver
    on the assembled sparse Jacobian).  Timed twice: the first run_model after set-up (which also
    builds the assembled Jacobian's sparse structure, once) and a second solve of the same designs
@@ -37,7 +38,8 @@ from marsflap.campaign.run_outputs import machine_info, write_json  # noqa: E402
 from _common import run_context  # noqa: E402
 from marsflap.explore.design_box import design_box  # noqa: E402
 from marsflap.physics import atmosphere as atm  # noqa: E402
-from marsflap.physics.wing import explicit_reynolds, tip_speed, wing_geometry, wing_lift  # noqa: E402
+from marsflap.physics.wing import (explicit_reynolds, refine_reynolds_guess, tip_speed,  # noqa: E402
+                                   wing_geometry, wing_lift)
 from marsflap.surrogate.registry import load_ensemble  # noqa: E402
 
 TOL = 1e-10          # on 2<L>/W - 1, as HoverSizing's Newton (atol)
@@ -85,7 +87,9 @@ def brentq_loop(mass, AR, k, ens, consts):
 def numpy_newton(mass, AR, k, ens, consts, maxiter=30):
     """Vectorised Newton on Re with the analytic derivative; returns Re and iterations per design."""
     rho, mu, u_ref, g = consts
-    Re = explicit_reynolds(mass, g, rho, mu, u_ref, AR, 1.0)
+    member = ens.members[0]
+    Re = refine_reynolds_guess(explicit_reynolds(mass, g, rho, mu, u_ref, AR, 1.0),
+                               lambda R: member.predict(np.column_stack([AR, k, R])), 1.0, steps=2)
     iters = np.zeros(len(mass), dtype=int)
     active = np.ones(len(mass), dtype=bool)
     scale = rho * u_ref ** 2 * AR / (mass * g) * (mu / (rho * u_ref)) ** 2     # 2L/W = scale Re^2 CL

@@ -73,6 +73,26 @@ def test_converges_in_a_handful_of_iterations_across_the_papers_box():
     assert max(iterations) <= 6
 
 
+def test_refined_guess_halves_the_newton_iterations_and_keeps_the_solution():
+    """guess_steps=2 (default) against the plain explicit guess (0): the same Re to the Newton
+    tolerance, in fewer iterations of the vectorised solve (5 -> 3 over this sample of the box)."""
+    from marsflap.groups.hover_sizing import LiftBalanceLoop
+    from marsflap.problems import newton_iterations
+    grid = np.array(list(itertools.product(np.geomspace(1e-3, 1.0, 4), [2.0, 4.0, 6.0], [0.2, 0.4, 0.6])))
+    res = {}
+    for steps in (0, 2):
+        prob = _problem(len(grid))
+        prob.setup()
+        next(prob.model.system_iter(recurse=True, typ=LiftBalanceLoop)).options["guess_steps"] = steps
+        prob.set_val("mass", grid[:, 0], units="kg")
+        prob.set_val("aspect_ratio", grid[:, 1])
+        prob.set_val("reduced_frequency", grid[:, 2])
+        prob.run_model()
+        res[steps] = (prob.get_val("Re").copy(), newton_iterations(prob))
+    np.testing.assert_allclose(res[2][0], res[0][0], rtol=1e-10)
+    assert res[2][1] <= res[0][1] - 2
+
+
 @pytest.mark.parametrize("mass, AR", [(1e-4, 4.0), (2.0, 2.0)])
 def test_beyond_the_box_converges_with_a_warning(mass, AR):
     with pytest.warns(SurrogateDomainWarning, match="Re = "):

@@ -40,3 +40,26 @@ def test_explicit_reynolds_balances_lift_and_weight():
     Re = wing.explicit_reynolds(mass, g, rho, mu, u, AR, CL)
     geo = wing.wing_geometry(Re, mu, rho, u, AR)
     assert 2 * wing.wing_lift(rho, u, geo["S"], CL) == pytest.approx(mass * g)
+
+
+def test_refine_reynolds_guess_converges_to_the_balance_of_a_re_dependent_cl():
+    """With <CL> = 1.3 (Re/1000)^0.1 the exact balance is known; two steps shrink the ln Re error
+    by the contraction |d ln CL/d ln Re|/2 = 0.05 each."""
+    mass, g, rho, mu, u, AR = np.array([0.001, 0.01, 1.0]), 3.7, 0.0174, 1.48e-5, 12.25, 4.0
+
+    def cl(Re):
+        return 1.3 * (Re / 1000.0) ** 0.1
+
+    Re0 = wing.explicit_reynolds(mass, g, rho, mu, u, AR, 1.0)
+    # exact: Re = Re0 (1/cl(Re))^0.5  =>  Re^1.05 = Re0 (1000^0.1 / 1.3)^0.5
+    exact = (Re0 * (1000.0 ** 0.1 / 1.3) ** 0.5) ** (1.0 / 1.05)
+    errors = [np.max(np.abs(np.log(wing.refine_reynolds_guess(Re0, cl, 1.0, steps=s) / exact))) for s in range(3)]
+    assert errors[0] > 0.1
+    assert errors[1] == pytest.approx(0.05 * errors[0], rel=0.05)
+    assert errors[2] == pytest.approx(0.05 * errors[1], rel=0.05)
+
+
+def test_refine_reynolds_guess_keeps_the_explicit_guess_where_the_estimate_is_unusable():
+    Re0 = np.array([100.0, 200.0, 300.0])
+    Re = wing.refine_reynolds_guess(Re0, lambda Re: np.array([np.nan, -1.0, 1e-12]), 1.0)
+    np.testing.assert_allclose(Re, [100.0, 200.0, 300.0 * 4.0])      # NaN, negative kept; factor capped

@@ -116,3 +116,12 @@ def test_retraining_member_0_from_the_shipped_data_reproduces_the_shipped_networ
     member = train_member(train.input_matrix(names), train.outputs["CL"], shipped.manifest["member_seeds"][0])
     x = test.input_matrix(names)
     np.testing.assert_allclose(member.predict(x), shipped.members[0].predict(x), rtol=1e-2)
+
+
+def test_fast_tanh_of_the_members_equals_numpy_tanh_and_stays_complex_step_safe():
+    from marsflap.surrogate.network import _tanh
+    z = np.concatenate([np.linspace(-800.0, 800.0, 20001), np.linspace(-1e-8, 1e-8, 101), [0.0, -0.0]])
+    np.testing.assert_allclose(_tanh(z.copy()), np.tanh(z), rtol=0, atol=4e-16)
+    assert np.signbit(_tanh(np.array([-0.0])))[0]
+    zc = np.array([0.3 + 1e-30j])
+    assert _tanh(zc).imag[0] == pytest.approx(1e-30 * (1 - np.tanh(0.3) ** 2), rel=1e-12)

@@ -157,6 +157,14 @@ class SurrogateCoefficientsBase(om.ExplicitComponent):
         dstd[:, 1] *= f
         return mean, std, dmean, dstd
 
+    def estimate(self, name, aspect_ratio, reduced_frequency, Re):
+        """A cheap estimate of the mean of output ``name`` for initial guesses: the first ensemble
+        member only, values only (about 1/7 of a full evaluation; it differs from the ensemble mean
+        by about the ensemble spread).  Inputs in this component's k convention; no checks."""
+        x = np.column_stack([np.real(aspect_ratio), np.real(reduced_frequency) * self._k_factor[name],
+                             np.real(Re)])
+        return self._ensembles[name].members[0].predict(x)
+
     def compute(self, inputs, outputs):
         x = self._x(inputs)
         outputs["out_of_domain"] = enforce_domain(

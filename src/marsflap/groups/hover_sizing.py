@@ -29,6 +29,7 @@ from ..components.tip_speed import TipSpeed
 from ..components.wing_geometry import WingGeometry
 from ..components.wing_lift import WingLift
 from ..physics.atmosphere import PRESETS, check_preset
+from ..physics.wing import refine_reynolds_guess
 from ..surrogate.registry import DEFAULT_MODEL, MODELS
 from ..variables import VARIABLES
 
@@ -143,6 +144,9 @@ class LiftBalanceLoop(om.Group):
         self.options.declare("maxiter", default=20, types=int)
         self.options.declare("k_convention", default="paper", values=K_CONVENTIONS,
                              desc="form of eq. 13 of reduced_frequency (mapped onto the <CL> network's)")
+        self.options.declare("guess_steps", default=2, types=int, lower=0,
+                             desc="fixed-point steps that refine the explicit Re guess with one <CL> "
+                                  "ensemble member (0: the explicit guess with cl_guess only)")
 
     def setup(self):
         hide_expected_atomic_warning(self.pathname)
@@ -173,6 +177,23 @@ class LiftBalanceLoop(om.Group):
         # sparse LU of the assembled (block-diagonal over designs) Jacobian: scales to 10^4 designs
         self.linear_solver = om.DirectSolver(assemble_jac=True)
         self.options["assembled_jac_type"] = "csc"
+
+    def guess_nonlinear(self, inputs, outputs, residuals):
+        """After the balance's explicit guess (eq. 1 with <CL> = cl_guess), refine Re by
+        :func:`marsflap.physics.wing.refine_reynolds_guess` with one member of the <CL> ensemble: the
+        Newton solve then starts within ~0.1 % of the root and needs 2 iterations instead of 4-5
+        (bench/results/newton_iterations.json), each of which evaluates the whole ensemble."""
+        steps = self.options["guess_steps"]
+        if steps == 0:
+            return
+        ar = np.real(inputs["lift_coefficient.aspect_ratio"])
+        k = np.real(inputs["lift_coefficient.reduced_frequency"])
+        if not (np.all(np.isfinite(ar)) and np.all(np.isfinite(k)) and np.all(np.isfinite(outputs["Re"]))):
+            return                          # the components' own checks name the bad input
+        cl_model = self._get_subsystem("lift_coefficient")
+        outputs["Re"] = refine_reynolds_guess(np.real(outputs["Re"]),
+                                              lambda Re: cl_model.estimate("CL", ar, k, Re),
+                                              self.options["cl_guess"], steps=steps)
 
 
 class HoverSizing(om.Group):

@@ -206,3 +206,24 @@ def explicit_reynolds(mass, g, rho, mu, u_ref, aspect_ratio, CL):
     Re = (rho U_ref / mu) sqrt(m g / (rho U_ref^2 AR CL)).  Used for the Newton initial guess.
     """
     return rho * u_ref / mu * np.sqrt(mass * g / (rho * u_ref ** 2 * aspect_ratio * CL))
+
+
+def refine_reynolds_guess(Re0, cl_of_re, cl_assumed, steps=2, max_factor=4.0):
+    """Improve the explicit guess ``Re0`` (:func:`explicit_reynolds` with <CL> = ``cl_assumed``) by
+    ``steps`` fixed-point steps Re <- Re0 sqrt(cl_assumed / <CL>(Re)).
+
+    At a fixed design, eq. 1 with eq. 10-11 gives Re proportional to <CL>^(-1/2), so the step is exact
+    for a <CL> independent of Re; each step shrinks the error in ln Re by |d ln<CL>/d ln Re| / 2 (~0.05
+    over the insect regime), against a first error of ln(<CL>/cl_assumed)/2 (up to ~0.25).  ``cl_of_re``
+    (Re array -> <CL> array) may be a cheap estimate (e.g. one ensemble member, values only): the Newton
+    solve that follows converges on the true model.  A non-finite or non-positive estimate keeps
+    ``Re0``, and the factor on ``Re0`` is held within [1/max_factor, max_factor], so a guess is never
+    worse than an order of magnitude wrong."""
+    Re0 = np.asarray(Re0, dtype=float)
+    Re = Re0.copy()
+    for _ in range(int(steps)):
+        with np.errstate(invalid="ignore", divide="ignore"):
+            factor = np.sqrt(cl_assumed / np.asarray(cl_of_re(Re), dtype=float))
+        factor = np.where(np.isfinite(factor), np.clip(factor, 1.0 / max_factor, max_factor), 1.0)
+        Re = Re0 * factor
+    return Re

@@ -50,8 +50,24 @@ def manifest_k_convention(manifest):
         conv = (((manifest.get("trained_on") or {}).get("source") or {}).get("kinematics") or {}).get("k_convention")
     return conv
 
+def _tanh(z):
+    """tanh(z), for real arrays as 1 - 2/(1 + exp(2z)) in place: numpy's float64 exp is vectorised
+    (SIMD) and its tanh is not, so this is ~2x faster on the (designs x 64) hidden layers that dominate
+    sizing; it agrees with np.tanh to 4e-16 (absolute).  Complex inputs (complex step) use np.tanh.
+    ``z`` is overwritten for real input (it is a temporary of the layer)."""
+    if np.iscomplexobj(z):
+        return np.tanh(z)
+    np.abs(z, out=(t := np.empty_like(z)))
+    t *= -2.0
+    np.exp(t, out=t)                     # exp(-2|z|) in (0, 1]: no overflow
+    t += 1.0
+    np.divide(2.0, t, out=t)
+    t -= 1.0                             # tanh|z| = 2/(1 + exp(-2|z|)) - 1
+    return np.copysign(t, z, out=t)
+
+
 ACTIVATIONS = {
-    "tanh": (np.tanh, lambda z, a: 1.0 - a ** 2),
+    "tanh": (_tanh, lambda z, a: 1.0 - a ** 2),
 }
 
 
@@ -88,9 +104,11 @@ class MLP:
         h = z
         derivs = []
         for w, b in zip(self.weights[:-1], self.biases[:-1]):
-            a = act(h @ w + b)
-            derivs.append(dact(None, a))
-            h = a
+            pre = h @ w
+            pre += b
+            h = act(pre)
+            if jacobian:
+                derivs.append(dact(None, h))
         y = (h @ self.weights[-1] + self.biases[-1])[:, 0]
         out = self.y_shift + self.y_scale * y
         if self.log_output:
