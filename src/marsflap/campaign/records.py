@@ -328,6 +328,30 @@ def read_records(directory, pattern="*.json"):
     return out
 
 
+#: the paper's kinematics (Pohly et al. 2021, section 2.2): what a record without them in its point ran
+PAPER_KINEMATICS_POINT = {"pitch_amplitude": 45.0, "delta": 2.0}
+
+
+def point_with_kinematics(record):
+    """The record's ``point`` with the pitch amplitude A (``pitch_amplitude``, deg) and the rotation shape
+    ``delta`` filled in where it lacks them: from the design's kinematics (eq. 4: ``A`` in rad, ``delta``)
+    where it has paper kinematics, else the paper's A = 45 deg, delta = 2.  So the three-input records (NS
+    database v1/v2, Fig. 6) read as five-input points without being rewritten: their files and the
+    data-set hashes built from them stay as they are.  A point that gives A or delta and disagrees with
+    its design raises ValueError naming the case."""
+    point = dict(record.get("point") or {})
+    kin = (record.get("design") or {}).get("kinematics") or {}
+    from_design = ({"pitch_amplitude": math.degrees(kin["A"]), "delta": float(kin["delta"])}
+                   if kin.get("name") == "paper" and "A" in kin and "delta" in kin else {})
+    for name, default in PAPER_KINEMATICS_POINT.items():
+        value = from_design.get(name, default)
+        if name in point and name in from_design and not math.isclose(point[name], value, rel_tol=1e-9):
+            raise ValueError(f"record {record.get('case_id')!r}: point {name} = {point[name]!r} but its design "
+                             f"runs {value!r}")
+        point.setdefault(name, value)
+    return point
+
+
 def same_settings(recorded, settings):
     """True when a record's settings dict gives the same case identity as ``settings`` (fields
     added to RunSettings later, such as ``extend_to``, take their defaults)."""

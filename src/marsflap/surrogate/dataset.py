@@ -31,6 +31,8 @@ STANDARD_VARIABLES = {
     "aspect_ratio": (None, "single-wing aspect ratio AR = R^2/S (Table 1)"),
     "reduced_frequency": (None, "reduced frequency k as the sizing loop means it (input of eq. 13)"),
     "Re": (None, "Reynolds number U_ref c / nu at R2 (Table 1)"),
+    "pitch_amplitude": ("deg", "pitch amplitude A of eq. 4 (the paper fixes it at 45 deg)"),
+    "delta": (None, "rotation shape delta of eq. 4, square wave as delta -> inf (the paper fixes it at 2)"),
     "CL": (None, "cycle-mean lift coefficient of one wing on 0.5 rho U_ref^2 S (eq. 1-2)"),
     "CD": (None, "cycle-mean coefficient of the horizontal force opposing the motion, on 0.5 rho U_ref^2 S"),
     "CP_aero_flap": (None, "cycle-mean positive aerodynamic flap power on 0.5 rho U_ref^3 S (eq. 15-17)"),

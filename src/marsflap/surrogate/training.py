@@ -16,6 +16,11 @@ from . import network
 from .network import MLP, Ensemble
 
 
+#: inputs normalised on a log scale: Re (log-spaced grid) and the rotation shape delta (sampled in log,
+#: :mod:`marsflap.campaign.adaptive_sampling`); for the three inputs this is (False, False, True) as before
+LOG_INPUTS = ("Re", "delta")
+
+
 def _require_torch():
     try:
         import torch
@@ -110,6 +115,11 @@ def train_ensemble(dataset, output="CL", input_names=("aspect_ratio", "reduced_f
         raise ValueError(f"data set {dataset.name!r} does not say in which form of eq. 13 its reduced_frequency "
                          f"is given (k_convention = {k_convention!r}; allowed: 'paper', 'consistent'); set "
                          f"source['kinematics']['k_convention'] in its JSON manifest or pass k_convention")
+    if "log_inputs" not in member_kwargs:          # Re (and delta) on a log scale, whatever the inputs
+        member_kwargs["log_inputs"] = tuple(n in LOG_INPUTS for n in input_names)
+    if len(member_kwargs["log_inputs"]) != len(input_names):
+        raise ValueError(f"log_inputs = {member_kwargs['log_inputs']!r} needs one flag per input "
+                         f"({', '.join(input_names)})")
     train, test = dataset.train_test()
     x_tr = train.input_matrix(list(input_names))
     y_tr = train.outputs[output]

@@ -1,0 +1,234 @@
+"""Data set, fit, held-out test and mesh-correction transfer check of the five-input NS campaign (issue 22).
+
+* :func:`campaign_dataset`: the finished records as a :class:`~marsflap.surrogate.dataset.Dataset` over
+  (AR, k, Re, A, delta) (:data:`~marsflap.campaign.adaptive_sampling.INPUT_NAMES`; A in degrees) with the
+  cycle means over periods 2..n of <CL>, C_P,flap and C_P,pitch, the held-out cases as its split.  Records
+  without A and delta in their point (the three-input database) read as the paper's A = 45 deg,
+  delta = 2 (:func:`marsflap.campaign.records.point_with_kinematics`), so the 125 v2 grid cases can join
+  as the A = 45 deg, delta = 2 slice of the box without being rewritten.
+* The v3 data are the medium mesh times the mesh correction r(AR, k, Re)
+  (:func:`marsflap.campaign.mesh_correction.corrected_dataset` with
+  ``runs/results/mesh_correction_v3/correction.json``); the same function is applied here, so r is
+  evaluated at each case's (AR, k, Re) and **ignores A and delta** -- an assumption that the ladders of
+  :mod:`.kinematics_plan` test (:func:`correction_transfer`).
+* :func:`fit`, mode ``'ns'``: one ensemble per output on the NS values (``train_ensemble``, power
+  coefficients in log space as the shipped models); mode ``'qs-ratio'`` (multi-fidelity): the networks
+  learn NS / QS, the ratio of the NS value to the quasi-steady blade-element model's
+  (:func:`marsflap.physics.quasi_steady.evaluate` with the case's A and delta: the low-fidelity trend,
+  which carries the first-order dependence on A and delta), and predict QS x ratio.
+* :func:`evaluate`: eq. 7 errors on the held-out cases (Pohly et al. 2021), the input of the stopping
+  test and the learning curve.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from marsflap.surrogate.dataset import Dataset
+from marsflap.surrogate.network import Ensemble
+
+from . import records as rec_mod
+from .adaptive_sampling import BOX, INPUT_NAMES, TARGETS
+from .database import RESULT_KEYS
+
+OUTPUTS = tuple(TARGETS)
+MODES = ("ns", "qs-ratio")
+#: outputs fitted in log space in mode 'ns' (as marsflap.surrogate.build.LOG_OUTPUTS); every ratio in 'qs-ratio'
+LOG_OUTPUTS = ("CP_aero_flap", "CP_aero_pitch")
+#: quasi-steady resolution (that of the shipped quasi-steady data set)
+QS_SAMPLES, QS_SPAN = 400, 24
+
+
+def campaign_dataset(records, test_ids=(), name="ns_kinematics", correction=None):
+    """The finished cases among ``records`` ({case_id: schema-2 record}) as a five-input data set; the
+    held-out ``test_ids`` that finished are its split; ``correction``: a mesh ``correction.json`` to apply
+    (module docstring).  Raises when no case has finished."""
+    done = [r for r in records.values() if r.get("status") == "done"]
+    if not done:
+        raise ValueError("no finished NS cases to build the five-input data set from")
+    points = [rec_mod.point_with_kinematics(r) for r in done]
+    res = [rec_mod.flat_results(r) for r in done]
+    for r, p, x in zip(done, points, res):
+        missing = [n for n in INPUT_NAMES if n not in p] + [RESULT_KEYS[o] for o in OUTPUTS
+                                                          if not isinstance(x.get(RESULT_KEYS[o]), (int, float))]
+        if missing:
+            raise ValueError(f"NS case {r['case_id']}: its record lacks {missing}")
+    ids = [r["case_id"] for r in done]
+    filled = ["point" if "pitch_amplitude" in (r.get("point") or {}) else "design/paper" for r in done]
+    ds = Dataset(
+        name=name,
+        inputs={n: np.array([float(p[n]) for p in points]) for n in INPUT_NAMES},
+        outputs={o: np.array([float(x[RESULT_KEYS[o]]) for x in res]) for o in OUTPUTS},
+        case_ids=ids,
+        source={"kind": "3D incompressible laminar Navier-Stokes (OpenFOAM pimpleFoam, moving mesh)",
+                "fidelity": "high",
+                "label": "Navier-Stokes (OpenFOAM, " + "/".join(sorted({r["settings"]["level"] for r in done}))
+                         + " mesh, five inputs; high fidelity)",
+                "kinematics": {"k_convention": "paper", "kappa": 0.01, "inputs": "pitch_amplitude (deg), delta",
+                               "mapping": "marsflap.campaign.kinematics_plan.kinematics_design"},
+                "averaging": rec_mod.WINDOWS["periods-2-n"], "averaging_window": "periods-2-n",
+                "box": {n: list(v) for n, v in BOX.items()}},
+        provenance={"role": [str((r.get("point") or {}).get("role", "v2-slice")) for r in done],
+                    "kinematics_from": filled,
+                    "level": [r["settings"].get("level", "") for r in done],
+                    "wall_s": [str(x.get("wall_s", "")) for x in res],
+                    "case_dir": [r.get("case_dir", "") for r in done]},
+        variables={"pitch_amplitude": {"units": "deg"}},
+    )
+    present = [c for c in test_ids if c in set(ids)]
+    ds.split = {"seed": None, "test_case_ids": present,
+                "rule": "the campaign's held-out cases (role test) that finished"}
+    if correction is not None:
+        from .mesh_correction import corrected_dataset
+        ds = corrected_dataset(ds, correction)
+    return ds
+
+
+def quasi_steady_outputs(x):
+    """{output: values} of the quasi-steady model at box points ``x`` (n, 5) (A in degrees)."""
+    from marsflap.physics import quasi_steady
+    rows = [quasi_steady.evaluate(ar, k, re, delta=d, pitch_amplitude=math.radians(a),
+                                  samples_per_period=QS_SAMPLES, n_span=QS_SPAN)
+            for ar, k, re, a, d in np.atleast_2d(x)]
+    out = {o: np.array([r[o] for r in rows]) for o in OUTPUTS}
+    for o, v in out.items():
+        if np.any(~(v > 0)):
+            i = int(np.flatnonzero(~(v > 0))[0])
+            raise ValueError(f"quasi-steady {o} = {v[i]!r} at {np.atleast_2d(x)[i]} is not positive: no ratio")
+    return out
+
+
+class KinematicsModel:
+    """The fitted ensembles of one mode; :meth:`predict` gives {output: (mean, std)}."""
+
+    def __init__(self, mode, ensembles, info=None):
+        if mode not in MODES:
+            raise ValueError(f"mode = {mode!r} is unknown; allowed: {', '.join(MODES)}")
+        self.mode, self.ensembles, self.info = mode, dict(ensembles), dict(info or {})
+
+    def predict(self, x, relative=False):
+        """{output: (mean, std)} at box points ``x``; ``relative``: in mode 'qs-ratio' skip the quasi-steady
+        factor (the relative spread std/|mean| is the same, and the QS evaluation is not needed)."""
+        x = np.atleast_2d(np.asarray(x, dtype=float))
+        qs = quasi_steady_outputs(x) if self.mode == "qs-ratio" and not relative else None
+        out = {}
+        for o, ens in self.ensembles.items():
+            mean, std = ens.predict(x)
+            if qs is not None:
+                mean, std = mean * qs[o], std * qs[o]
+            out[o] = (mean, std)
+        return out
+
+    def save(self, directory):
+        d = Path(directory) / self.mode
+        for o, ens in self.ensembles.items():
+            ens.save(d / o)
+        (d / "model.json").write_text(json.dumps({"mode": self.mode, "outputs": list(self.ensembles),
+                                                  **self.info}, indent=1) + "\n")
+        return d
+
+    @classmethod
+    def load(cls, directory, mode):
+        d = Path(directory) / mode
+        info = json.loads((d / "model.json").read_text())
+        return cls(mode, {o: Ensemble.load(d / o) for o in info["outputs"]}, info)
+
+
+def fit(dataset, mode="ns", n_members=5, seed=0, adam_steps=1500, lbfgs_steps=300, outputs=OUTPUTS):
+    """Train one ensemble per output on the training cases of ``dataset`` (module docstring for the modes)."""
+    from marsflap.surrogate.training import train_ensemble
+    if mode not in MODES:
+        raise ValueError(f"mode = {mode!r} is unknown; allowed: {', '.join(MODES)}")
+    if not dataset.split.get("test_case_ids"):
+        raise ValueError(f"data set {dataset.name!r} has no finished held-out case: run some 'test' cases first")
+    fit_ds = dataset
+    if mode == "qs-ratio":
+        qs = quasi_steady_outputs(dataset.input_matrix(list(INPUT_NAMES)))
+        fit_ds = Dataset(dataset.name + "_over_qs", dict(dataset.inputs),
+                         {o: dataset.outputs[o] / qs[o] for o in outputs}, list(dataset.case_ids),
+                         {**dataset.source, "fidelity": "NS / quasi-steady ratio (multi-fidelity)"},
+                         dict(dataset.provenance), dict(dataset.split), dict(dataset.variables))
+    ensembles = {o: train_ensemble(fit_ds, o, input_names=INPUT_NAMES, n_members=n_members, seed=seed,
+                                   log_output=(mode == "qs-ratio" or o in LOG_OUTPUTS), adam_steps=adam_steps,
+                                   lbfgs_steps=lbfgs_steps)
+                 for o in outputs}
+    train, test = dataset.train_test()
+    info = {"n_train": train.n_cases, "n_test": test.n_cases, "data_hash": dataset.manifest()["data_hash"],
+            "n_members": n_members, "seed": seed, "adam_steps": adam_steps, "lbfgs_steps": lbfgs_steps}
+    return KinematicsModel(mode, ensembles, info)
+
+
+def evaluate(model, dataset):
+    """({output: eq. 7 errors on the held-out cases}, mean relative ensemble std of <CL> there)."""
+    from marsflap.surrogate.training import eq7_errors
+    _, test = dataset.train_test()
+    x = test.input_matrix(list(INPUT_NAMES))
+    pred = model.predict(x)
+    metrics = {o: eq7_errors(test.outputs[o], pred[o][0]) for o in model.ensembles}
+    mean, std = pred["CL"] if "CL" in pred else next(iter(pred.values()))
+    return metrics, float(np.mean(std / np.abs(mean)))
+
+
+# ----------------------------------------------------------------------------- correction transfer
+
+def _ladder_ratio(ladder, quantity, levels):
+    from .mesh_ladders import best_estimate
+    missing = [lv for lv in levels if lv not in ladder.levels or ladder.value(lv, quantity) is None]
+    if missing:
+        return None
+    from marsflap.cfd.settings import LEVELS
+    vals = [ladder.value(lv, quantity) for lv in levels]
+    est = best_estimate([LEVELS[lv].cells_per_chord for lv in levels], vals)
+    ref = vals[list(levels).index("medium")]
+    return {"values": vals, "target": est["value"], "method": est["method"], "converges": est["converges"],
+            "r": est["value"] / ref, "u_r": est["uncertainty"] / abs(ref), "fine_over_medium": vals[-1] / ref}
+
+
+def correction_transfer(ladder_root, reference_root, reference_study, levels=("medium", "baseline", "fine"),
+                        correction=None):
+    """Whether the mesh correction learned at A = 45 deg, delta = 2 transfers to other (A, delta): per
+    ladder under ``ladder_root`` (the campaign's, :func:`.kinematics_plan.ladder_batches`) and quantity,
+    r = target / medium from the same ``levels`` as the reference ladder ``reference_study`` under
+    ``reference_root`` (same AR, k, Re, paper kinematics), the difference of the two r and its uncertainty
+    (the two u_r in quadrature), and the raw fine/medium change of both (no extrapolation in it).
+    ``transfers``: |r - r_ref| <= u for every quantity.  With ``correction`` (a correction.json) the fitted
+    r(AR, k, Re) at the point is listed too.  Ladders missing a level are reported as incomplete."""
+    from .mesh_ladders import QUANTITIES, read_ladders
+    ref = [lad for lad in read_ladders(reference_root) if lad.study == reference_study]
+    if not ref:
+        raise ValueError(f"{reference_root}: no ladder {reference_study!r} to compare with")
+    ref = ref[0]
+    try:
+        ladders = read_ladders(ladder_root)
+    except ValueError:
+        ladders = []
+    models = {}
+    if correction is not None:
+        from .mesh_correction import load_correction
+        models, _ = load_correction(correction)
+    out = []
+    for lad in ladders:
+        row = {"study": lad.study, "levels": list(levels), "quantities": {}}
+        ok = True
+        for q in QUANTITIES:
+            a, b = _ladder_ratio(lad, q, levels), _ladder_ratio(ref, q, levels)
+            if a is None or b is None:
+                row["quantities"][q] = None
+                ok = None
+                continue
+            u = math.hypot(a["u_r"], b["u_r"])
+            entry = {"r": a["r"], "u_r": a["u_r"], "r_reference": b["r"], "u_r_reference": b["u_r"],
+                     "difference": a["r"] - b["r"], "u_difference": u, "within": abs(a["r"] - b["r"]) <= u,
+                     "fine_over_medium": a["fine_over_medium"], "fine_over_medium_reference": b["fine_over_medium"],
+                     "method": a["method"], "method_reference": b["method"]}
+            if q in models:
+                entry["r_model"] = float(models[q].evaluate(lad.aspect_ratio, lad.k, lad.Re)[0])
+            row["quantities"][q] = entry
+            ok = ok and entry["within"] if ok is not None else None
+        row["transfers"] = ok
+        out.append(row)
+    return {"reference": reference_study, "ladders": out}
