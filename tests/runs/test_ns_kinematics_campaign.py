@@ -1,0 +1,113 @@
+"""runs/ns_kinematics_campaign.py: plan, run (resumable), fit, next, status and the one-command loop
+on tiny inputs with the fake solver of tests/kinematics_fake.py (no OpenFOAM, no git)."""
+
+import json
+
+import pytest
+from kinematics_fake import fake_ns_case_task
+from script_loader import load_script
+
+from marsflap.campaign import batch, records
+from marsflap.campaign import kinematics_plan as kp
+
+TINY_FIT = ["--members", "2", "--adam-steps", "30", "--lbfgs-steps", "5"]
+
+
+@pytest.fixture
+def campaign(tmp_path, monkeypatch):
+    mod = load_script("ns_kinematics_campaign")
+    monkeypatch.setattr(mod, "RESULTS", tmp_path / "results")
+    monkeypatch.setattr(mod, "OUT", tmp_path / "out")
+    monkeypatch.setattr(mod, "REFERENCE_LADDERS", tmp_path / "reference")
+    calls = []
+
+    def counting(*args):
+        calls.append(args[2])
+        return fake_ns_case_task(*args)
+    monkeypatch.setattr(batch, "ns_case_task", counting)
+    mod.calls = calls
+    return mod
+
+
+def test_plan_run_resume_fit_next_status(campaign, tmp_path, capsys):
+    campaign.main(["plan", "--n-start", "16", "--n-test", "6"])
+    plan_path = tmp_path / "results" / "plan.json"
+    first = plan_path.read_text()
+    campaign.main(["plan", "--n-start", "8"])                      # an existing plan is kept
+    assert plan_path.read_text() == first and "resumes from it" in capsys.readouterr().out
+    campaign.main(["run", "--roles", "train,test", "--no-progress", "--limit", "10"])
+    assert len(campaign.calls) == 10
+    campaign.main(["run", "--roles", "train,test", "--no-progress"])
+    assert len(campaign.calls) == 22                               # the 10 finished ones were read back
+    recs = records.read_records(tmp_path / "results" / "cases")
+    assert len(recs) == 22 and all("delta" in r["point"] and "pitch_amplitude" in r["point"] for r in recs.values())
+    campaign.main(["run", "--roles", "train,test", "--no-progress"])
+    assert len(campaign.calls) == 22
+    campaign.main(["fit", "--no-v2-slice", *TINY_FIT])
+    curve = json.loads((tmp_path / "results" / "learning_curve.json").read_text())["rows"]
+    assert {(r["mode"], r["n_campaign_train"], r["n_test"], r["n_slice"]) for r in curve} == {
+        ("ns", 16, 6, 0), ("qs-ratio", 16, 6, 0)}
+    assert (tmp_path / "results" / "learning_curve.csv").exists()
+    assert (tmp_path / "results" / "dataset" / "ns_kinematics_corrected.csv").exists()   # v3: medium x r
+    out = capsys.readouterr().out
+    assert "fit ns: 16 training cases (0 of the v2 slice), 6 held out" in out
+    campaign.main(["next", "--batch-size", "4", "--n-candidates", "128", "--no-v2-slice", *TINY_FIT])
+    plan = kp.read_plan(plan_path)
+    new = [c for c in plan["cases"] if c["batch"] == 1]
+    assert len(new) == 4 and all(c["why"].startswith("adaptive: disagreement") for c in new)
+    assert "refitting" not in capsys.readouterr().out             # the fit's model matched the data
+    s = campaign.main(["status"])
+    assert s == 0
+    out = capsys.readouterr().out
+    assert "budget: 32 of 250 NS cases planned" in out and "train: 16 done, 0 failed, 20 planned" in out
+
+
+def test_fit_joins_the_v2_slice_at_the_paper_kinematics(campaign, tmp_path, capsys):
+    campaign.main(["plan", "--n-start", "8", "--n-test", "4"])
+    campaign.main(["run", "--roles", "train,test", "--no-progress"])
+    campaign.main(["fit", "--modes", "ns", *TINY_FIT])
+    row = json.loads((tmp_path / "results" / "learning_curve.json").read_text())["rows"][0]
+    assert row["n_slice"] == 125 and row["n_campaign_train"] == 8 and row["n_train"] == 133
+    csv = (tmp_path / "results" / "dataset" / "ns_kinematics_corrected.csv").read_text().splitlines()
+    slice_rows = [line for line in csv if line.startswith("AR")]
+    assert len(slice_rows) == 125 and all(",45.0,2.0," in line for line in slice_rows)
+
+
+def test_ladders_run_and_the_transfer_check_is_written(campaign, tmp_path):
+    # a reference ladder at the paper's kinematics, from the same fake solver
+    ref = dict(kp.LADDER_CENTRE, pitch_amplitude=45.0, delta=2.0)
+    plan = kp.make_plan(n_start=2, n_test=1, ladders=(("AR4_k0.4_Re1225", ref),))
+    for study, cases in kp.ladder_batches(plan):
+        batch.run_batch(cases, None, tmp_path / "refcases", tmp_path / "reference" / study / "cases", progress=False)
+    campaign.main(["plan", "--n-start", "2", "--n-test", "1"])
+    campaign.main(["run", "--roles", "ladder", "--no-progress"])
+    lad = sorted(p.name for p in (tmp_path / "results" / "ladders").iterdir())
+    assert lad == ["AR4_k0.4_Re1225_A30_d1", "AR4_k0.4_Re1225_A60_d3"]
+    out = json.loads((tmp_path / "results" / "correction_transfer.json").read_text())
+    # the fake solver's mesh factors do not depend on A or delta: the correction transfers
+    assert [r["transfers"] for r in out["ladders"]] == [True, True]
+    assert "| **transfers** | True |" in (tmp_path / "results" / "correction_transfer.md").read_text()
+
+
+def test_auto_runs_to_the_budget_and_resumes(campaign, tmp_path, monkeypatch, capsys):
+    monkeypatch.setattr(kp.ads, "BUDGET", 8 + 4 + 6 + 3)
+    argv = ["auto", "--n-start", "8", "--n-test", "4", "--batch-size", "3", "--n-candidates", "64",
+            "--no-v2-slice", "--modes", "ns", *TINY_FIT]
+    campaign.main(argv)
+    plan = kp.read_plan(tmp_path / "results" / "plan.json")
+    assert kp.budget_used(plan) <= 21
+    out = capsys.readouterr().out
+    n = len(campaign.calls)
+    if "stopping test met" not in out:
+        assert "no next batch" in out and n == 21
+    campaign.main(argv)                                            # resumes: nothing is run again
+    assert len(campaign.calls) == n
+
+
+def test_bad_options(campaign):
+    with pytest.raises(SystemExit):
+        campaign.parse_args(["fit", "--modes", "ns,nosuch"])
+    with pytest.raises(SystemExit):
+        campaign.parse_args(["run", "--stop-at", "25:00"])
+    with pytest.raises(SystemExit):
+        campaign.parse_args(["walk"])
