@@ -163,14 +163,18 @@ def cmd_fit(a, plan=None):
         model.save(p["models"])
         metrics, test_std = kf.evaluate(model, ds)
         met, reasons = ads.stop_test(metrics)
+        slice_check = kf.paper_slice_check(model)
         row = ads.learning_curve_row(mode, ds.n_cases - n_test - n_slice, n_slice, n_test, n_run, metrics, test_std,
-                                     time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()))
+                                     time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), slice_check)
         ads.write_learning_curve(p["curve"], row)
         results[mode] = {"metrics": metrics, "stop_met": met, "not_met": reasons, "fit_s": time.time() - t0,
-                         "data_hash": model.info["data_hash"]}
+                         "data_hash": model.info["data_hash"], "paper_slice": slice_check}
         print(f"fit {mode}: {ds.n_cases - n_test} training cases ({n_slice} of the v2 slice), {n_test} held out: "
               + ", ".join(f"{o} max {m['max_percent']:.2f} % mean {m['mean_percent']:.2f} %" for o, m in metrics.items())
               + ("  -> STOP test met" if met else f"  ({'; '.join(reasons)})"), flush=True)
+        print(f"  at A 45 deg / delta 2 against {slice_check['reference']}: " + ", ".join(
+            f"{o} max {c['max_percent']:.2f} % mean {c['mean_percent']:.2f} %" for o, c in slice_check["outputs"].items()),
+            flush=True)
     p["fit"].write_text(json.dumps({"n_cases": ds.n_cases, "n_slice": n_slice, "modes": results}, indent=1) + "\n")
     _commit(a, [p["curve"], p["curve"].with_suffix(".csv"), p["fit"], RESULTS / "dataset"],
             f"NS kinematics: fit on {ds.n_cases - n_test} cases, " + ", ".join(

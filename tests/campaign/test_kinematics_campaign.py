@@ -114,6 +114,10 @@ def test_records_carry_a_and_delta_and_the_dataset_and_fit_use_them(tmp_path, mo
         again = kf.KinematicsModel.load(tmp_path / "m", mode)
         x = ds.input_matrix(list(ads.INPUT_NAMES))[:3]
         assert np.allclose(again.predict(x)["CL"][0], model.predict(x)["CL"][0])
+    check = kf.paper_slice_check(model)
+    assert check["reference"] == "navier-stokes-v3" and set(check["outputs"]) == set(kf.OUTPUTS)
+    assert check["outputs"]["CL"]["stated_percent"] == pytest.approx(10.468, abs=0.01)   # v3's stated <CL> error
+    assert 0 < check["outputs"]["CL"]["mean_percent"] <= check["outputs"]["CL"]["max_percent"]
     rel = model.predict(x, relative=True)["CL"]
     full = model.predict(x)["CL"]
     assert np.allclose(rel[1] / rel[0], full[1] / full[0])     # the QS factor leaves the relative spread

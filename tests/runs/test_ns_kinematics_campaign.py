@@ -68,6 +68,8 @@ def test_fit_joins_the_v2_slice_at_the_paper_kinematics(campaign, tmp_path, caps
     campaign.main(["fit", "--modes", "ns", *TINY_FIT])
     row = json.loads((tmp_path / "results" / "learning_curve.json").read_text())["rows"][0]
     assert row["n_slice"] == 125 and row["n_campaign_train"] == 8 and row["n_train"] == 133
+    assert row["CL_vs_3input_mean"] <= row["CL_vs_3input_max"]           # against navier-stokes-v3 at 45 deg / 2
+    assert "at A 45 deg / delta 2 against navier-stokes-v3: CL max" in capsys.readouterr().out
     csv = (tmp_path / "results" / "dataset" / "ns_kinematics_corrected.csv").read_text().splitlines()
     slice_rows = [line for line in csv if line.startswith("AR")]
     assert len(slice_rows) == 125 and all(",45.0,2.0," in line for line in slice_rows)

@@ -261,15 +261,20 @@ def stop_test(metrics):
 
 CURVE_FIELDS = ("mode", "n_campaign_train", "n_slice", "n_train", "n_test", "cases_run", "CL_max", "CL_mean",
                 "CP_aero_flap_max", "CP_aero_flap_mean", "CP_aero_pitch_max", "CP_aero_pitch_mean",
-                "CL_test_std", "stop_met", "fitted")
+                "CL_test_std", "CL_vs_3input_max", "CL_vs_3input_mean", "stop_met", "fitted")
 
 
-def learning_curve_row(mode, n_campaign_train, n_slice, n_test, cases_run, metrics, test_std=None, fitted=""):
-    """One learning-curve row: errors (percent) of ``mode`` against the number of cases."""
+def learning_curve_row(mode, n_campaign_train, n_slice, n_test, cases_run, metrics, test_std=None, fitted="",
+                       slice_check=None):
+    """One learning-curve row: errors (percent) of ``mode`` against the number of cases; ``slice_check``
+    (:func:`marsflap.campaign.kinematics_fit.paper_slice_check`) adds the <CL> difference from the three-input
+    model at A 45 deg, delta 2."""
     met, _ = stop_test(metrics)
     row = {"mode": mode, "n_campaign_train": int(n_campaign_train), "n_slice": int(n_slice),
            "n_train": int(n_campaign_train + n_slice), "n_test": int(n_test), "cases_run": int(cases_run),
            "CL_test_std": None if test_std is None else float(test_std), "stop_met": bool(met), "fitted": fitted}
+    cl = ((slice_check or {}).get("outputs") or {}).get("CL") or {}
+    row["CL_vs_3input_max"], row["CL_vs_3input_mean"] = cl.get("max_percent"), cl.get("mean_percent")
     for o in TARGETS:
         m = metrics.get(o, {})
         row[f"{o}_max"] = m.get("max_percent")

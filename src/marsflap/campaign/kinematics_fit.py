@@ -173,6 +173,27 @@ def evaluate(model, dataset):
     return metrics, float(np.mean(std / np.abs(mean)))
 
 
+def paper_slice_check(model, reference="navier-stokes-v3"):
+    """The five-input model against the three-input model ``reference`` at the paper's kinematics (A 45 deg,
+    delta 2) on the 5 x 5 x 5 grid: {output: {'max_percent', 'mean_percent'} of |five - three| / three, and
+    'stated_percent' (the reference data's stated precision)} -- issue 22, item 2 asks them to agree within
+    it.  Outputs the reference lacks are left out."""
+    from marsflap.surrogate import grid, registry
+    x3 = np.array([c[1:] for c in grid.grid_cases()])
+    x5 = np.column_stack([x3, np.full(len(x3), 45.0), np.full(len(x3), 2.0)])
+    pred = model.predict(x5)
+    stated = registry.stated_precision(reference)
+    out = {}
+    for o, (mean, _) in pred.items():
+        if o not in registry.available_outputs(reference):
+            continue
+        ref, _ = registry.load_ensemble(reference, o).predict(x3)
+        d = np.abs(mean - ref) / np.abs(ref) * 100.0
+        out[o] = {"max_percent": float(d.max()), "mean_percent": float(d.mean()),
+                  "stated_percent": 100.0 * stated[o] if o in stated else None}
+    return {"reference": reference, "outputs": out}
+
+
 # ----------------------------------------------------------------------------- correction transfer
 
 def _ladder_ratio(ladder, quantity, levels):
