@@ -14,6 +14,9 @@
 * :mod:`.resolution_study`, :mod:`.resolution_report` -- the resolution studies (plan, read-back,
   summary, the box GCI table); :mod:`.validation_wu_sun`, :mod:`.validation_revolving` -- the
   validations against published flapping and revolving wings; :mod:`.case_cost` -- what a case costs;
+* :mod:`.adaptive_sampling`, :mod:`.kinematics_plan`, :mod:`.kinematics_fit` -- the five-input campaign
+  over (AR, k, Re, A, delta): Sobol start set, relevance, adaptive batches, stopping rule and learning
+  curve; its plan and ladders; its data set, fits (NS and NS / quasi-steady) and the correction-transfer check;
 * :mod:`.ns_comparisons`, :mod:`.lift_histories`, :mod:`.campaign_progress` -- NS data sets compared,
   Fig. 7a's histories, a campaign's progress; :mod:`.run_outputs` -- what a run script records beside
   its numbers (folders, JSON/CSV, figures, machine and run context).
