@@ -136,13 +136,16 @@ def main():
         f"({s['cpu_ratios']['openmdao_over_numpy_newton']:.2f}x).  Re agrees to "
         f"{max(s['agreement'].values()):.1e} between the three.",
         "",
-        f"Where the time goes (cProfile of the OpenMDAO solve, last profiled with the quasi-steady model): per "
-        f"Newton iteration ({s['openmdao']['newton_iterations']} here, all designs at once) one ensemble "
-        f"evaluation with its Jacobian and one sparse LU factorisation of the assembled loop Jacobian (~40 ms "
-        f"for 9 x 10^4 unknowns), plus OpenMDAO's per-component bookkeeping.  The loop's cost is ~15-20 "
-        f"single-row ensemble evaluations per design (about 0.1 ms each); a cheaper surrogate call would "
-        f"shrink the loop and the vectorised solves alike, so the ratio is set by OpenMDAO's fixed costs over "
-        f"the surrogate's arithmetic.",
+        f"Where the time goes (cProfile of the OpenMDAO solve at 10^4 designs with navier-stokes-v3, 2026-12-20): "
+        f"~85 % in the <CL> ensemble (5 members of 3-64-64-1 tanh networks), one evaluation with its Jacobian "
+        f"per Newton iteration ({s['openmdao']['newton_iterations']} here, all designs at once) plus the "
+        f"first, and ~12 % in the sparse LU factorisation of the assembled loop Jacobian (9 x 10^4 unknowns), "
+        f"the rest OpenMDAO's per-component bookkeeping.  The Newton starts from the explicit Re guess refined "
+        f"by two fixed-point steps with one ensemble member (`physics.wing.refine_reynolds_guess`; 5 -> 3 "
+        f"iterations), and the bare Newton uses the same guess.  The loop's cost is ~15-20 single-row "
+        f"ensemble evaluations per design, mostly Python call overhead; the vectorised solves are bound by "
+        f"the networks' arithmetic (two 64-wide tanh layers: ~8 us per design and member with the Jacobian, idle machine), so the ratio to "
+        f"the loop is set by that arithmetic against the loop's call overhead.",
         "",
         "## Newton iterations from the default guess",
         "",
