@@ -88,15 +88,22 @@ class NeuralNetSurrogate(om.SurrogateModel):
     def _to_network(self, x):
         xm = np.array(np.atleast_2d(x), dtype=np.result_type(x, float))
         if self._k_factor != 1.0:
-            xm[:, 1] = xm[:, 1] * self._k_factor
+            j = self._k_column()
+            xm[:, j] = xm[:, j] * self._k_factor
         return xm
+
+    def _k_column(self):
+        """Column of the reduced frequency among the network's inputs (the second for the paper's
+        (AR, k, Re) and for the five-input models, which add pitch_amplitude and delta after them)."""
+        names = list(self._ensemble.input_names)
+        return names.index("reduced_frequency") if "reduced_frequency" in names else 1
 
     def linearize(self, x):
         """Jacobian (n_out, n_in) = (1, n_in) at one point."""
         self._check()
         _, _, dmean, _ = self._ensemble.predict(self._to_network(x), jacobian=True)
         dmean = dmean[:1].copy()
-        dmean[:, 1] *= self._k_factor
+        dmean[:, self._k_column()] *= self._k_factor
         return dmean
 
     @classmethod

@@ -130,22 +130,25 @@ def _scales(c):
     return np.where(s > 0, s, 1.0)
 
 
-def nondimensional_rates(aspect_ratio, k, n_samples, k_convention="paper"):
-    """Flap and pitch rates (rad per unit c/U_ref) of the paper kinematics over one period, tau_j = j/N,
-    on the wing of unit mean chord and U_ref (as the coefficients are normalised): for the positive-part
-    power coefficients C_P,i = <Xi(-i_dot C_M,i)> (eq. 15-17 on 0.5 rho U_ref^3 S)."""
+def nondimensional_rates(aspect_ratio, k, n_samples, k_convention="paper",
+                         pitch_amplitude=waveforms.PITCH_AMPLITUDE_DEFAULT, delta=waveforms.DELTA_DEFAULT):
+    """Flap and pitch rates (rad per unit c/U_ref) of the eq. 3-4 kinematics (the paper's A and delta by
+    default) over one period, tau_j = j/N, on the wing of unit mean chord and U_ref (as the coefficients
+    are normalised): for the positive-part power coefficients C_P,i = <Xi(-i_dot C_M,i)> (eq. 15-17 on
+    0.5 rho U_ref^3 S)."""
     Phi = flap_amplitude(k, aspect_ratio, k_convention)
     f = flap_frequency(1.0, Phi, R2_HAT * aspect_ratio)
     t = np.arange(n_samples) / (n_samples * f)
     _, dphi, _ = waveforms.flap_angle(t, f, Phi)
-    _, dalpha, _ = waveforms.pitch_angle(t, f)
+    _, dalpha, _ = waveforms.pitch_angle(t, f, pitch_amplitude, delta)
     return dphi, dalpha
 
 
-def history_metrics(true_c, pred_c, x, n_bins=64, k_convention="paper"):
+def history_metrics(true_c, pred_c, x, n_bins=64, k_convention="paper", input_names=grid.INPUT_NAMES):
     """Held-out errors of a phase model: eq. 7 percent errors of <CL> (a_0) and of the positive-part
     power coefficients computed from the histories, and the rms error of each reconstructed history
-    over n_bins bins on its amplitude (max - min)/2."""
+    over n_bins bins on its amplitude (max - min)/2.  ``x`` (n, len(input_names)): the cases' inputs;
+    where they include ``pitch_amplitude`` and ``delta`` the rates are those of each case's eq. 4."""
     from .training import eq7_errors
 
     out = {"CL_mean_eq7": eq7_errors(true_c[:, 0, 0], pred_c[:, 0, 0])}
@@ -158,8 +161,12 @@ def history_metrics(true_c, pred_c, x, n_bins=64, k_convention="paper"):
     n = 400
     tau_s = np.arange(n) / n
     cp_true, cp_pred = {"flap": [], "pitch": []}, {"flap": [], "pitch": []}
+    col = {name: j for j, name in enumerate(input_names)}
     for i in range(len(x)):
-        rates = dict(zip(("flap", "pitch"), nondimensional_rates(x[i, 0], x[i, 1], n, k_convention)))
+        kin = {k: x[i, col[k]] for k in ("pitch_amplitude", "delta") if k in col}
+        rates = dict(zip(("flap", "pitch"), nondimensional_rates(x[i, col["aspect_ratio"]],
+                                                                  x[i, col["reduced_frequency"]], n, k_convention,
+                                                                  **kin)))
         for j, axis in ((1, "flap"), (2, "pitch")):
             cp_true[axis].append(np.mean(np.maximum(-rates[axis] * mh.evaluate(true_c[i, j], tau_s), 0.0)))
             cp_pred[axis].append(np.mean(np.maximum(-rates[axis] * mh.evaluate(pred_c[i, j], tau_s), 0.0)))
@@ -195,8 +202,9 @@ class PhaseModel:
         return (flat.reshape(*flat.shape[:-1], len(QUANTITIES), self.nc) * self.scales[:, None])
 
     def predict(self, x, jacobian=False):
-        """Coefficients (n, 3, nc) and their std at inputs x (n, 3); with ``jacobian`` also the
-        derivatives of the coefficients and of the std, each (n, 3, nc, 3)."""
+        """Coefficients (n, 3, nc) and their std at inputs x (n, n_in: the score networks' inputs in their
+        manifests' order, (AR, k, Re) or with A and delta too); with ``jacobian`` also the derivatives of
+        the coefficients and of the std, each (n, 3, nc, n_in)."""
         x = np.atleast_2d(x)
         res = [e.predict(x, jacobian=jacobian) for e in self.ensembles]
         s = np.column_stack([r[0] for r in res])                         # (n, K)
@@ -263,11 +271,13 @@ def _array_hash(arrays):
 
 
 def train_phase_model(dataset, out_dir, n_harmonics=mh.N_HARMONICS_DEFAULT, energy=1.0 - 1e-5, max_modes=12,
-                      n_members=5, seed=0, progress=False, **member_kwargs):
+                      n_members=5, seed=0, progress=False, input_names=grid.INPUT_NAMES, **member_kwargs):
     """Fit the POD on the training cases of a phase data set, train one ensemble per kept score, write
     them and ``phase.json`` into ``out_dir`` and return the :class:`PhaseModel`.  Modes are kept
     until they hold ``energy`` of the scaled coefficients' variance (at most ``max_modes``, at most
-    the number of training cases less one).  Metrics (:func:`history_metrics`) on the held-out cases."""
+    the number of training cases less one).  Metrics (:func:`history_metrics`) on the held-out cases.
+    ``input_names``: the networks' inputs (default (AR, k, Re); a five-input model adds
+    ``pitch_amplitude`` and ``delta``, issue 22)."""
     from .training import train_ensemble, weights_fingerprint
 
     out_dir = Path(out_dir)
@@ -289,15 +299,15 @@ def train_phase_model(dataset, out_dir, n_harmonics=mh.N_HARMONICS_DEFAULT, ener
     names = []
     ensembles = []
     for i in range(k):
-        ens = train_ensemble(score_ds, f"phase_pc{i}", n_members=n_members, seed=seed + 100 * i,
-                             progress=progress, **member_kwargs)
+        ens = train_ensemble(score_ds, f"phase_pc{i}", input_names=tuple(input_names), n_members=n_members,
+                             seed=seed + 100 * i, progress=progress, **member_kwargs)
         ens.manifest["weights_hash"] = weights_fingerprint(ens)
         ens.save(out_dir / f"phase_pc{i}")
         names.append(f"phase_pc{i}")
         ensembles.append(ens)
     arrays = {"mean": mean, "modes": modes, "scales": scales}
     model = PhaseModel(mean, modes, scales, ensembles, n_harmonics, {})
-    x_te = test.input_matrix(list(grid.INPUT_NAMES))
+    x_te = test.input_matrix(list(input_names))
     c_te = coefficient_matrix(test, n_harmonics)
     pred_te, _ = model.predict(x_te)
     # the truncation alone (no network): the floor of the reconstruction error
@@ -311,8 +321,9 @@ def train_phase_model(dataset, out_dir, n_harmonics=mh.N_HARMONICS_DEFAULT, ener
                        "n_train": train.n_cases, "n_test": test.n_cases, "test_case_ids": list(test.case_ids)},
         "fidelity": dataset.source.get("fidelity", "unknown"), "label": dataset.source.get("label", dataset.name),
         "k_convention": kconv,
-        "metrics": {"test": history_metrics(c_te, pred_te, x_te, k_convention=kconv),
-                    "test_truncation_only": history_metrics(c_te, c_trunc, x_te, k_convention=kconv)},
+        "metrics": {"test": history_metrics(c_te, pred_te, x_te, k_convention=kconv, input_names=input_names),
+                    "test_truncation_only": history_metrics(c_te, c_trunc, x_te, k_convention=kconv,
+                                                            input_names=input_names)},
         "reference": "POD + neural networks: Hesthaven & Ubbiali (2018), J. Comput. Phys. 363:55-78",
         **{k_: v.tolist() for k_, v in arrays.items()}, "arrays_hash": _array_hash(arrays),
     }

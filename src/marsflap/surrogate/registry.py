@@ -32,7 +32,11 @@ MODELS = {
 #: --phase --install --install-as navier-stokes-v2); 'navier-stokes-v3' (HIGH FIDELITY, issue 19): the
 #: same database times the correction refit with the interior ladders (--install-as navier-stokes-v3)
 OPTIONAL_MODELS = {"navier-stokes-v2": DATA_DIR / "navier_stokes_v2",
-                   "navier-stokes-v3": DATA_DIR / "navier_stokes_v3"}
+                   "navier-stokes-v3": DATA_DIR / "navier_stokes_v3",
+                   # LOW FIDELITY, issue 22: the quasi-steady model over (AR, k, Re, A, delta), the first model
+                   # whose networks take the pitch amplitude and rotation shape as inputs
+                   # (marsflap.surrogate.quasi_steady_kinematics.build_model)
+                   "quasi-steady-kinematics": DATA_DIR / "quasi_steady_kinematics"}
 MODELS.update({name: path for name, path in OPTIONAL_MODELS.items() if (path / "CL.json").exists()})
 
 #: the model used when none is named: the v3 model (issue 19; v2 and the medium models stay selectable by name)
@@ -50,6 +54,37 @@ def model_directory(name="default"):
         return path
     raise ValueError(f"surrogate model {name!r} is unknown; registered models: "
                      f"{', '.join(sorted(MODELS))} (or give the path of a trained-model directory)")
+
+
+#: the kinematic inputs a model may take beyond (AR, k, Re), named and in the units of the variable
+#: table (pitch_amplitude in rad, delta dimensionless): A and delta of eq. 4 (Pohly et al. 2021)
+KINEMATIC_INPUTS = ("pitch_amplitude", "delta")
+
+
+def takes_kinematics(ensemble):
+    """True when a network's inputs include both :data:`KINEMATIC_INPUTS` (a five-input model); a
+    ValueError naming the network when it takes only one of them."""
+    names = list(ensemble.input_names)
+    have = [k for k in KINEMATIC_INPUTS if k in names]
+    if len(have) == 1:
+        raise ValueError(f"network {ensemble.output_name!r} takes {have[0]!r} but not "
+                         f"{[k for k in KINEMATIC_INPUTS if k not in have][0]!r}; a model takes both or neither")
+    return len(have) == 2
+
+
+def kinematic_models():
+    """The registered models whose <CL> network takes the pitch amplitude and delta (sorted), read from
+    their manifests (no weights loaded)."""
+    import json
+    out = []
+    for name, path in MODELS.items():
+        try:
+            names = json.loads((Path(path) / "CL.json").read_text()).get("input_names", [])
+        except (OSError, ValueError):
+            continue
+        if all(k in names for k in KINEMATIC_INPUTS):
+            out.append(name)
+    return sorted(out)
 
 
 def available_outputs(name="default"):
