@@ -20,8 +20,10 @@ eq.     what                                                   names
         residual; the paper iterates Re instead)               :class:`HoverSizing`, :class:`SizingNewtonSolver`
 2       cycle mean over the first two periods                  ``surrogate='navier-stokes-first-two-periods'``;
                                                                the default model averages periods 2..n
-3-4     flap and pitch waveforms phi(t), alpha(t)              ``physics.waveforms``; :class:`Kinematics`
-                                                               options (kappa, delta, A)
+3-4     flap and pitch waveforms phi(t), alpha(t)              ``physics.waveforms``; options kappa, delta,
+                                                               pitch_amplitude, or (``kinematics_inputs``)
+                                                               inputs delta, pitch_amplitude of
+                                                               :class:`HoverSizing`, :class:`HoverVehicle`
 5       incompressible Navier-Stokes equations                 :class:`NavierStokesVerification` (OpenFOAM)
 6       <CL> = CL(AR, k, Re, A, M)                             :class:`MeanLiftCoefficient`,
                                                                :class:`NeuralNetSurrogate`

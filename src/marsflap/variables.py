@@ -120,6 +120,13 @@ VARIABLES = {v.name: v for v in (
     _v("mach_max", None, "wing-tip Mach number limit of eq. 8 (0.1: insects fly well below compressibility)",
        0.1, (0.0, 1.0, *_OPEN)),
     _v("altitude", "m", "geometric altitude above the datum", 0.0),
+    # pitch amplitude A and rotation shape delta of eq. 4 as inputs (issue 22; options kinematics_inputs):
+    # the paper's 45 deg and 2 by default; the ranges are the issue's five-input campaign box (A 25-65 deg,
+    # delta 0.5-5), beyond which no surrogate is to be trained
+    _v("pitch_amplitude", "rad", "pitch amplitude A of eq. 4 (the paper's 45 deg)", np.pi / 4.0,
+       (np.radians(25.0), np.radians(65.0)), report="deg", key="pitch_amplitude_deg"),
+    _v("delta", None, "pitch rotation shape delta of eq. 4 (0: sinusoid, large: square wave; the paper's 2)", 2.0,
+       (0.5, 5.0), key="delta"),
     _v("battery_fraction", None, "battery mass fraction mu = m_b/m", 0.5, (0.0, 1.0), key="battery_fraction"),
     _v("specific_energy", "J/kg", "battery specific energy S_b", BATTERY_SPECIFIC_ENERGY_DEFAULT, _POSITIVE),
     _v("efficiency", None, "electrical-to-mechanical efficiency eps of actuators, transmission and drive",

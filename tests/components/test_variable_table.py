@@ -21,6 +21,8 @@ MODELS = [
     ("marsflap.groups.hover_vehicle:HoverVehicle", {}),
     ("marsflap.groups.hover_vehicle:HoverVehicle", {"power_model": "upper-bound"}),
     ("marsflap.groups.hover_vehicle:HoverVehicle", {"aero_power_source": "input"}),
+    ("marsflap.groups.hover_vehicle:HoverVehicle", {"kinematics_inputs": True, "surrogate": "quasi-steady-kinematics"}),
+    ("marsflap.groups.hover_vehicle:HoverVehicle", {"kinematics_inputs": True, "power_model": "upper-bound"}),
     ("marsflap.groups.mission_sizing:MissionSizing", {}),
     ("marsflap.groups.mission_sizing:MissionSizing", {"wing_mass_model": "areal", "pitch_actuated": False}),
 ]

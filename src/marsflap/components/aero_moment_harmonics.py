@@ -6,8 +6,11 @@ import openmdao.api as om
 from ..surrogate.phase_model import QUANTITIES, load_phase_model
 from ..physics.wing import k_convention_factor
 from ..variables import add_output
-from .surrogate_coefficients import (DOMAIN_CHECK_MODES, INPUTS, SurrogateCoefficientsBase, add_design_inputs,
-                                     domain_in_input_convention, enforce_domain)
+from ..surrogate.registry import KINEMATIC_INPUTS
+from .kinematic_inputs import add_kinematic_inputs
+from .surrogate_coefficients import (DOMAIN_CHECK_MODES, SurrogateCoefficientsBase, add_design_inputs,
+                                     check_kinematics_setup, declare_model_options, design_values,
+                                     domain_in_input_convention, enforce_domain, model_columns, wrt_inputs)
 
 #: outputs: quantity -> description
 _OUTPUTS = {
@@ -28,7 +31,10 @@ class AeroMomentHarmonics(om.ExplicitComponent):
     The reduced frequency is mapped onto the model's k convention as in
     :mod:`marsflap.components.surrogate_coefficients`; partials are the networks' exact Jacobians
     through the (linear) mode expansion; the training-domain check is the same as the coefficient
-    networks' (``domain_check``)."""
+    networks' (``domain_check``).  A phase model whose score networks take ``pitch_amplitude`` and
+    ``delta`` (eq. 4) is fed them as the coefficient networks are (inputs with ``kinematics_inputs``, else
+    the options); a three-input one refuses values other than the paper's (see
+    :mod:`marsflap.components.surrogate_coefficients`)."""
 
     def initialize(self):
         self.options.declare("num_nodes", default=1, types=int, lower=1, desc="number of designs")
@@ -38,6 +44,7 @@ class AeroMomentHarmonics(om.ExplicitComponent):
                              desc="what to do with designs outside the training domain")
         self.options.declare("k_convention", default="paper", values=("paper", "consistent"),
                              desc="form of eq. 13 of the reduced_frequency input (the sizing loop's)")
+        declare_model_options(self.options)
 
     def setup(self):
         o = self.options
@@ -47,7 +54,17 @@ class AeroMomentHarmonics(om.ExplicitComponent):
         self._domain = domain_in_input_convention(self._model.domain, self._k_factor)
         label = self._model.manifest.get("label", "?")
         nc = self._model.nc
+        self._columns, takes = model_columns(self._model.ensembles[0], o["surrogate"])
+        for e in self._model.ensembles[1:]:
+            if list(e.input_names) != self._columns:
+                raise ValueError(f"phase model {o['surrogate']!r}: its score networks take different inputs "
+                                 f"({self._columns} and {list(e.input_names)})")
+        self._takes_kinematics = {"phase": takes}
+        check_kinematics_setup(self, o["surrogate"], takes, "phase")
         add_design_inputs(self, n)
+        if o["kinematics_inputs"]:
+            add_kinematic_inputs(self, n)
+            self.checked_inputs = SurrogateCoefficientsBase.checked_inputs + KINEMATIC_INPUTS
         for q in QUANTITIES:
             self.add_output(f"{q}_harmonics", val=np.zeros((n, nc)), units=None,
                             desc=f"Fourier coefficients of the {_OUTPUTS[q]} [{label}]")
@@ -61,34 +78,40 @@ class AeroMomentHarmonics(om.ExplicitComponent):
         rows = np.arange(n * nc)
         cols = np.repeat(np.arange(n), nc)
         for q in QUANTITIES:
-            self.declare_partials([f"{q}_harmonics", f"{q}_harmonics_std"], list(INPUTS), rows=rows, cols=cols)
+            self.declare_partials([f"{q}_harmonics", f"{q}_harmonics_std"], wrt_inputs(self, self._takes_kinematics["phase"]),
+                                  rows=rows, cols=cols)
 
-    _x = SurrogateCoefficientsBase._x
     checked_inputs = SurrogateCoefficientsBase.checked_inputs
 
-    def _predict(self, inputs, jacobian):
-        x = self._x(inputs)
-        xm = x.copy()
-        xm[:, 1] *= self._k_factor
+    def _predict(self, values, jacobian):
+        """Coefficients and std (n, 3, nc) at the design values (the networks' inputs in their
+        manifests' order, k mapped onto the model's convention); with ``jacobian`` also their
+        derivatives, the last axis over ``self._columns`` (d/dk times the k factor)."""
+        xm = np.column_stack([np.asarray(values[k]) for k in self._columns])
+        j = self._columns.index("reduced_frequency")
+        xm = xm.copy()
+        xm[:, j] = xm[:, j] * self._k_factor
         out = self._model.predict(xm, jacobian=jacobian)
         if jacobian:
             d, dstd = out[2].copy(), out[3].copy()
-            d[..., 1] *= self._k_factor
-            dstd[..., 1] *= self._k_factor
+            d[..., j] *= self._k_factor
+            dstd[..., j] *= self._k_factor
             return out[0], out[1], d, dstd
         return out
 
     def compute(self, inputs, outputs):
-        outputs["out_of_domain"] = enforce_domain(self.options["domain_check"], self._domain,
-                                                  {k: inputs[k] for k in INPUTS}, self.pathname or "phase model")
-        coeffs, std = self._predict(inputs, jacobian=False)
+        values = design_values(self, inputs)
+        outputs["out_of_domain"] = enforce_domain(self.options["domain_check"], self._domain, values,
+                                                  self.pathname or "phase model")
+        coeffs, std = self._predict(values, jacobian=False)
         for j, q in enumerate(QUANTITIES):
             outputs[f"{q}_harmonics"] = coeffs[:, j]
             outputs[f"{q}_harmonics_std"] = std[:, j]
 
     def compute_partials(self, inputs, partials):
-        _, _, d, dstd = self._predict(inputs, jacobian=True)
+        _, _, d, dstd = self._predict(design_values(self, inputs), jacobian=True)
         for j, q in enumerate(QUANTITIES):
-            for i, key in enumerate(INPUTS):
+            for key in wrt_inputs(self, self._takes_kinematics["phase"]):
+                i = self._columns.index(key)
                 partials[f"{q}_harmonics", key] = d[:, j, :, i].ravel()
                 partials[f"{q}_harmonics_std", key] = dstd[:, j, :, i].ravel()

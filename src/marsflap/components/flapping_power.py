@@ -9,6 +9,7 @@ from ..physics.power import (POWER_MODELS, flapping_power, flapping_power_depend
                              flapping_power_eq18, flapping_power_eq18_dependencies)
 from ..physics.validation import check_range
 from ..variables import VARIABLES, add_input, add_output, check_entering
+from .kinematic_inputs import declare_kinematics_option
 from .waveform_options import declare_waveform_options
 
 #: per-wing base quantities: name -> description
@@ -99,7 +100,9 @@ class FlappingPower(om.ExplicitComponent):
     (the flexible wing) come from the same histories instead of ``CP_aero_*`` (which are not inputs then).
 
     The waveform parameters kappa, delta, A are options (the paper's values by default), or inputs
-    with ``waveform_inputs=True`` (with their exact partials as well).
+    with ``waveform_inputs=True`` (with their exact partials as well); ``kinematics_inputs=True`` makes
+    only delta and A (``pitch_amplitude``) inputs, as the vehicle's option of the same name does
+    (issue 22), kappa staying an option.
 
     ``CP_aero_flap_factor``, ``CP_aero_pitch_factor`` (default 1: the surrogate's values) multiply the
     aerodynamic input of each axis, ``CP_aero_*`` or, with 'eq16-18', the moment series
@@ -120,6 +123,7 @@ class FlappingPower(om.ExplicitComponent):
         declare_waveform_options(self.options)
         self.options.declare("waveform_inputs", default=False, types=bool,
                              desc="make kappa, delta, pitch_amplitude inputs instead of options")
+        declare_kinematics_option(self.options)
         self.options.declare("samples_per_period", default=ip.SAMPLES_PER_PERIOD, types=int, lower=8,
                              desc="time samples per period of the cycle means (see inertial_power)")
         self.options.declare("inertia", default="paper", values=ip.INERTIA_MODELS,
@@ -162,11 +166,11 @@ class FlappingPower(om.ExplicitComponent):
                            desc=f"multiplicative error factor on the aerodynamic {name.split('_')[2]} power "
                                 f"(scales {scaled[o['power_model']]}; 1: the surrogate's value; see "
                                 "marsflap.explore.uncertainty)")
-        if o["waveform_inputs"]:
+        if "kappa" in self._wave_inputs():
             self.add_input("kappa", val=o["kappa"] * v, units=None, desc="flap waveform shape of eq. 3")
-            self.add_input("delta", val=o["delta"] * v, units=None, desc="pitch waveform shape of eq. 4")
-            self.add_input("pitch_amplitude", val=o["pitch_amplitude"] * v, units="rad",
-                           desc="pitch amplitude A of eq. 4")
+        for name in ("delta", "pitch_amplitude"):       # the variable table's, valued as the options
+            if name in self._wave_inputs():
+                add_input(self, name, n, o[name])
         self.add_output("m_w", val=1e-4 * v, units="kg", desc="mass of one wing")
         extra = _EQ18 if eq18 else {}
         for name, desc in _BASE.items():
@@ -188,7 +192,7 @@ class FlappingPower(om.ExplicitComponent):
         n = o["num_nodes"]
         ar = np.arange(n)
         eq18 = o["power_model"] == "eq16-18"
-        inputs = set(_INPUTS_EQ18 if eq18 else _INPUTS) | (set(_WAVEFORM) if o["waveform_inputs"] else set())
+        inputs = set(_INPUTS_EQ18 if eq18 else _INPUTS) | set(self._wave_inputs())
         deps = (flapping_power_eq18_dependencies if eq18 else flapping_power_dependencies)(o["inertia"])
         #: output -> inputs of its declared partials (the physics function's sparsity)
         self._wrt = {out: [x for x in wrt if x in inputs] for out, wrt in deps.items()}
@@ -203,6 +207,13 @@ class FlappingPower(om.ExplicitComponent):
                     self.declare_partials(out, x, rows=np.repeat(ar, nc), cols=np.arange(n * nc))
                 else:
                     self.declare_partials(out, x, rows=ar, cols=ar)
+
+    def _wave_inputs(self):
+        """The waveform parameters that are inputs: all three (waveform_inputs), delta and A
+        (kinematics_inputs) or none."""
+        if self.options["waveform_inputs"]:
+            return _WAVEFORM
+        return ("delta", "pitch_amplitude") if self.options["kinematics_inputs"] else ()
 
     # -- physics ------------------------------------------------------------------------------------
     #: table inputs whose range this component checks where the value enters the model
@@ -227,7 +238,8 @@ class FlappingPower(om.ExplicitComponent):
         """Values (and partials) of :func:`marsflap.physics.power.flapping_power` at the inputs."""
         self._check(inputs)
         o = self.options
-        wave = {k: (inputs[k] if o["waveform_inputs"] else np.full(o["num_nodes"], o[k])) for k in _WAVEFORM}
+        wave_inputs = self._wave_inputs()
+        wave = {k: (inputs[k] if k in wave_inputs else np.full(o["num_nodes"], o[k])) for k in _WAVEFORM}
         args = {k: inputs[k] for k in (_INPUTS_EQ18 if o["power_model"] == "eq16-18" else _INPUTS)}
         for factor, scaled in AERO_FACTORS.items():
             x = scaled[o["power_model"]]
@@ -235,7 +247,7 @@ class FlappingPower(om.ExplicitComponent):
         if o["power_model"] == "eq16-18":
             return flapping_power_eq18(**args, **wave,
                                        samples_per_period=o["samples_per_period"], inertia=o["inertia"],
-                                       partials=partials, shape_partials=o["waveform_inputs"],
+                                       partials=partials, shape_partials=bool(wave_inputs),
                                        error=om.AnalysisError)
         return flapping_power(**args, **wave, samples_per_period=o["samples_per_period"],
                               inertia=o["inertia"], partials=partials, error=om.AnalysisError)

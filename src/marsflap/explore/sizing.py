@@ -54,7 +54,7 @@ def size_design(mass, aspect_ratio=4.0, reduced_frequency=0.2, mach_max=0.1, atm
                 altitude=None, k_convention="paper", surrogate="default", domain_check="raise",
                 power=False, battery_fraction=0.5, power_surrogate=None, inertia="paper",
                 local_mach_limit=LOCAL_MACH_LIMIT_DEFAULT, power_model=POWER_MODEL_DEFAULT, phase_surrogate=None,
-                lift_margin=1.0, bands=False):
+                lift_margin=1.0, bands=False, pitch_amplitude=None, delta=None):
     """Size one or many designs (arrays broadcast together); returns a dict of numpy arrays in the
     units of :data:`SIZING_OUTPUTS` plus ``newton_iterations``.  ``mass`` in kg.
 
@@ -81,6 +81,12 @@ def size_design(mass, aspect_ratio=4.0, reduced_frequency=0.2, mach_max=0.1, atm
     with <CL> at the lower end of its band.  The dict has ``lift_margin`` (M per design) and
     ``CL_factor``.
 
+    ``pitch_amplitude`` (A of eq. 4, rad) and ``delta`` (issue 22): None (default) for the paper's 45 deg
+    and 2 with the model's fixed-waveform path; a value (broadcast with the designs) builds the model with
+    ``kinematics_inputs=True`` and sets them as inputs.  A surrogate whose networks take only (AR, k, Re)
+    refuses any value but the paper's (the error names the models that accept others, e.g.
+    'quasi-steady-kinematics', low fidelity); the dict then has ``pitch_amplitude`` (deg) and ``delta``.
+
     ``bands=True`` adds ``bands`` ({key of SIZING_BAND_OUTPUTS / POWER_BAND_OUTPUTS: entry of
     :func:`marsflap.explore.uncertainty.propagate`}, relative half-widths, linearised with analytic
     total derivatives through the Newton loop) and ``band_sources`` (per design, the data precision and
@@ -105,6 +111,13 @@ def size_design(mass, aspect_ratio=4.0, reduced_frequency=0.2, mach_max=0.1, atm
     n = mass.size
     options = dict(atmosphere=atmosphere, k_convention=k_convention, surrogate=surrogate, domain_check=domain_check)
     inputs = dict(mass=mass, aspect_ratio=aspect_ratio, reduced_frequency=reduced_frequency, mach_max=mach_max)
+    kinematics = pitch_amplitude is not None or delta is not None
+    if kinematics:
+        options["kinematics_inputs"] = True
+        inputs["pitch_amplitude"] = np.broadcast_to(VARIABLES["pitch_amplitude"].default if pitch_amplitude is None
+                                                    else np.asarray(pitch_amplitude, float), (n,)).copy()
+        inputs["delta"] = np.broadcast_to(VARIABLES["delta"].default if delta is None
+                                          else np.asarray(delta, float), (n,)).copy()
     if power:
         options.update(power_surrogate=power_surrogate, inertia=inertia, power_model=power_model,
                        phase_surrogate=phase_surrogate)
@@ -124,6 +137,9 @@ def size_design(mass, aspect_ratio=4.0, reduced_frequency=0.2, mach_max=0.1, atm
     out = {k: prob.get_val(k, units=u).copy() for k, u in SIZING_OUTPUTS.items()}
     out.update(mass=mass, aspect_ratio=aspect_ratio, reduced_frequency=reduced_frequency, mach_max=mach_max)
     out["newton_iterations"] = newton_iterations(prob)
+    if kinematics:
+        out["pitch_amplitude"] = np.degrees(inputs["pitch_amplitude"])
+        out["delta"] = inputs["delta"]
     out["lift_margin"], out["CL_factor"] = margin, cl_factor
     if power:
         rows = power_report(prob)

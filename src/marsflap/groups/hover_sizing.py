@@ -20,6 +20,7 @@ from openmdao.utils.om_warnings import OpenMDAOWarning
 
 from .._openmdao_compat import solver_system
 from ..components.atmosphere import Atmosphere
+from ..components.kinematic_inputs import declare_kinematics_option
 from ..components.kinematics import K_CONVENTIONS, Kinematics
 from ..components.lift_weight_balance import LiftWeightBalance
 from ..components.mean_lift_coefficient import MeanLiftCoefficient
@@ -27,9 +28,10 @@ from ..components.surrogate_coefficients import DOMAIN_CHECK_MODES
 from ..components.surrogate_domain_check import SurrogateDomainCheck
 from ..components.tip_speed import TipSpeed
 from ..components.wing_geometry import WingGeometry
+from ..components.waveform_options import declare_waveform_options
 from ..components.wing_lift import WingLift
 from ..physics.atmosphere import PRESETS, check_preset
-from ..surrogate.registry import DEFAULT_MODEL, MODELS
+from ..surrogate.registry import DEFAULT_MODEL, KINEMATIC_INPUTS, MODELS
 from ..variables import VARIABLES
 
 
@@ -133,6 +135,25 @@ def declare_sizing_options(options):
     options.declare("maxiter", default=20, types=int, desc="Newton iteration limit of the sizing")
 
 
+def kinematics_options(options):
+    """The waveform options (kappa, delta, pitch_amplitude) and ``kinematics_inputs`` of a group, to pass
+    on to a component or group that declares them."""
+    return {k: options[k] for k in ("kappa", "delta", "pitch_amplitude", "kinematics_inputs")}
+
+
+def kinematic_promotes(options):
+    """The kinematic inputs to promote: pitch_amplitude and delta with ``kinematics_inputs``, else none."""
+    return list(KINEMATIC_INPUTS) if options["kinematics_inputs"] else []
+
+
+def set_kinematic_defaults(group, n):
+    """With ``kinematics_inputs``: the variable table's defaults (the paper's 45 deg and 2) of the
+    promoted inputs pitch_amplitude and delta."""
+    if group.options["kinematics_inputs"]:
+        for name in KINEMATIC_INPUTS:
+            group.set_input_defaults(name, np.full(n, VARIABLES[name].default), units=VARIABLES[name].units)
+
+
 class LiftBalanceLoop(om.Group):
     """The Newton-solved part of the sizing: Re -> wing size -> <CL> -> lift -> balance residual."""
 
@@ -143,6 +164,8 @@ class LiftBalanceLoop(om.Group):
         self.options.declare("maxiter", default=20, types=int)
         self.options.declare("k_convention", default="paper", values=K_CONVENTIONS,
                              desc="form of eq. 13 of reduced_frequency (mapped onto the <CL> network's)")
+        declare_waveform_options(self.options)
+        declare_kinematics_option(self.options)
 
     def setup(self):
         hide_expected_atomic_warning(self.pathname)
@@ -150,8 +173,9 @@ class LiftBalanceLoop(om.Group):
         self.add_subsystem("geometry", WingGeometry(num_nodes=n), promotes=["*"])
         self.add_subsystem("lift_coefficient",
                            MeanLiftCoefficient(num_nodes=n, surrogate=self.options["surrogate"],
-                                               domain_check="ignore", k_convention=self.options["k_convention"]),
-                           promotes_inputs=["aspect_ratio", "reduced_frequency", "Re"],
+                                               domain_check="ignore", k_convention=self.options["k_convention"],
+                                               **kinematics_options(self.options)),
+                           promotes_inputs=["aspect_ratio", "reduced_frequency", "Re"] + kinematic_promotes(self.options),
                            promotes_outputs=["CL", "CL_std"])
         self.add_subsystem("lift", WingLift(num_nodes=n), promotes=["*"])
         self.add_subsystem("balance", LiftWeightBalance(num_nodes=n, cl_guess=self.options["cl_guess"]),
@@ -179,7 +203,12 @@ class HoverSizing(om.Group):
     """Size a flapping-wing vehicle to hover (Pohly et al. 2021, section 2.4.2, steps 1-3).
 
     Inputs (promoted): ``mass`` (kg), ``aspect_ratio``, ``reduced_frequency``, ``mach_max`` (0.1),
-    and ``altitude`` (m) for the presets that use it.  Outputs: ``Re``, ``CL``, ``CL_std``, ``c``,
+    and ``altitude`` (m) for the presets that use it; with ``kinematics_inputs=True`` also
+    ``pitch_amplitude`` (A of eq. 4, rad, default 45 deg) and ``delta`` (default 2), which feed a <CL>
+    network that takes them (e.g. 'quasi-steady-kinematics', low fidelity) and are refused by a
+    three-input one at any value but the paper's.  Without it the options ``pitch_amplitude`` and
+    ``delta`` (the paper's by default) say which waveform the model is at.  Kinematics (eq. 13-14)
+    does not depend on A or delta.  Outputs: ``Re``, ``CL``, ``CL_std``, ``c``,
     ``R``, ``S``, ``c_root``, ``R2``, ``lift`` (one wing), ``f``, ``Phi``, ``k_actual``, ``U_ref``,
     ``U_tip``, ``rho``, ``mu``, ``a``, ``g``, ``out_of_domain``.
     """
@@ -187,6 +216,8 @@ class HoverSizing(om.Group):
     def initialize(self):
         declare_sizing_options(self.options)
         self.options.declare("cl_guess", default=1.0, types=float, desc="<CL> of the initial Re guess")
+        declare_waveform_options(self.options)
+        declare_kinematics_option(self.options)
 
     def setup(self):
         check_preset(self.options["atmosphere"])
@@ -197,14 +228,17 @@ class HoverSizing(om.Group):
         self.add_subsystem("lift_balance",
                            LiftBalanceLoop(num_nodes=n, surrogate=self.options["surrogate"],
                                            cl_guess=self.options["cl_guess"], maxiter=self.options["maxiter"],
-                                           k_convention=self.options["k_convention"]),
+                                           k_convention=self.options["k_convention"],
+                                           **kinematics_options(self.options)),
                            promotes=["*"])
         self.add_subsystem("kinematics", Kinematics(num_nodes=n, k_convention=self.options["k_convention"]),
                            promotes=["*"])
         self.add_subsystem("domain_check",
                            SurrogateDomainCheck(num_nodes=n, surrogate=self.options["surrogate"],
                                                 mode=self.options["domain_check"],
-                                                k_convention=self.options["k_convention"]),
+                                                k_convention=self.options["k_convention"],
+                                                **kinematics_options(self.options)),
                            promotes=["*"])
         for name in ("mass", "aspect_ratio", "reduced_frequency", "mach_max"):   # the variable table's defaults
             self.set_input_defaults(name, np.full(n, VARIABLES[name].default), units=VARIABLES[name].units)
+        set_kinematic_defaults(self, n)

@@ -20,7 +20,9 @@ from ..physics import inertial_power as ip
 from ..physics.power import POWER_MODEL_DEFAULT, POWER_MODELS
 from ..surrogate.registry import DEFAULT_MODEL, missing_output_message
 from ..variables import VARIABLES, report_keys
-from .hover_sizing import HoverSizing, declare_sizing_options
+from .hover_sizing import (HoverSizing, declare_sizing_options, kinematic_promotes, kinematics_options,
+                           set_kinematic_defaults)
+from ..components.kinematic_inputs import declare_kinematics_option
 from ..components.waveform_options import declare_waveform_options
 
 #: where the aerodynamic power coefficients come from
@@ -58,11 +60,21 @@ class HoverVehicle(om.Group):
     :class:`~marsflap.components.flapping_power.FlappingPower`.  Option ``endurance=False`` leaves out
     BatteryEndurance (and its inputs ``battery_fraction``, ``specific_energy``, ``efficiency``), for a
     model whose battery is sized elsewhere (:class:`~marsflap.groups.mission_sizing.MissionSizing`).
+
+    Option ``kinematics_inputs=True`` (issue 22): the pitch amplitude ``pitch_amplitude`` (A of eq. 4,
+    rad, default the paper's 45 deg) and the rotation shape ``delta`` (default 2) are per-node promoted
+    inputs, connected to every component that uses them: the surrogates (<CL>, C_P or the phase model;
+    a network that takes them is fed them, a three-input one refuses any other value than the paper's),
+    FlappingPower (inertial and, with 'eq16-18', aerodynamic power from the histories of eq. 4) and
+    LocalMach, all with exact partials, so that A and delta can be design variables.  Without it the
+    options ``kappa``, ``delta``, ``pitch_amplitude`` fix the waveform (the per-shape fast path of the
+    power model), and a three-input surrogate accepts only the paper's values of them.
     """
 
     def initialize(self):
         declare_sizing_options(self.options)
         declare_waveform_options(self.options)
+        declare_kinematics_option(self.options)
         self.options.declare("samples_per_period", default=ip.SAMPLES_PER_PERIOD, types=int,
                              desc="time samples per period of the power means")
         self.options.declare("aero_power_source", default="surrogate", values=AERO_POWER_SOURCES,
@@ -98,8 +110,10 @@ class HoverVehicle(om.Group):
         n = o["num_nodes"]
         self.add_subsystem("sizing", HoverSizing(num_nodes=n, atmosphere=o["atmosphere"],
                                                  k_convention=o["k_convention"], surrogate=o["surrogate"],
-                                                 domain_check=o["domain_check"], maxiter=o["maxiter"]),
+                                                 domain_check=o["domain_check"], maxiter=o["maxiter"],
+                                                 **kinematics_options(o)),
                            promotes=["*"])
+        kin_in = kinematic_promotes(o)
         power_model = self.power_model()
         eq18 = power_model == "eq16-18"
         n_harmonics = None
@@ -110,9 +124,9 @@ class HoverVehicle(om.Group):
             phase_source = o["phase_surrogate"] or o["power_surrogate"] or o["surrogate"]
             n_harmonics = _phase_harmonics(phase_source)
             phase = AeroMomentHarmonics(num_nodes=n, surrogate=phase_source, domain_check=o["domain_check"],
-                                        k_convention=o["k_convention"])
+                                        k_convention=o["k_convention"], **kinematics_options(o))
             self.add_subsystem("aero_moment_harmonics", phase,
-                               promotes_inputs=["aspect_ratio", "reduced_frequency", "Re"],
+                               promotes_inputs=["aspect_ratio", "reduced_frequency", "Re"] + kin_in,
                                promotes_outputs=["CL_harmonics", "CM_flap_harmonics", "CM_pitch_harmonics",
                                                  "CL_harmonics_std", "CM_flap_harmonics_std",
                                                  "CM_pitch_harmonics_std", ("out_of_domain", "aero_out_of_domain")])
@@ -127,22 +141,22 @@ class HoverVehicle(om.Group):
             self.add_subsystem("aero_power_coefficients",
                                AeroPowerCoefficients(num_nodes=n, surrogate=cp_model,
                                                      domain_check=o["domain_check"],
-                                                     k_convention=o["k_convention"]),
-                               promotes_inputs=["aspect_ratio", "reduced_frequency", "Re"],
+                                                     k_convention=o["k_convention"], **kinematics_options(o)),
+                               promotes_inputs=["aspect_ratio", "reduced_frequency", "Re"] + kin_in,
                                promotes_outputs=["CP_aero_flap", "CP_aero_pitch", "CP_aero_flap_std",
                                                  "CP_aero_pitch_std", ("out_of_domain", "aero_out_of_domain")])
         self.add_subsystem("power", FlappingPower(num_nodes=n, kappa=o["kappa"], delta=o["delta"],
                                                   pitch_amplitude=o["pitch_amplitude"],
                                                   samples_per_period=o["samples_per_period"],
                                                   inertia=o["inertia"], power_model=power_model,
+                                                  kinematics_inputs=o["kinematics_inputs"],
                                                   **({"n_harmonics": n_harmonics} if eq18 else {})),
                            promotes=["*"])
         if o["endurance"]:
             self.add_subsystem("endurance", BatteryEndurance(num_nodes=n), promotes=["*"])
-        self.add_subsystem("local_mach", LocalMach(num_nodes=n, kappa=o["kappa"], delta=o["delta"],
-                                                   pitch_amplitude=o["pitch_amplitude"]),
-                           promotes=["*"])
+        self.add_subsystem("local_mach", LocalMach(num_nodes=n, **kinematics_options(o)), promotes=["*"])
         self.set_input_defaults("mass", np.full(n, VARIABLES["mass"].default), units=VARIABLES["mass"].units)
+        set_kinematic_defaults(self, n)
 
 
 def missing_power_inputs(power_model, surrogate, power_surrogate=None, phase_surrogate=None,
@@ -212,8 +226,10 @@ def inertia_report(prob, prefix=""):
     comp = next(s for s in prob.model.system_iter(recurse=True, typ=FlappingPower) if s.pathname.startswith(prefix))
     o = comp.options
     g = lambda name, units=None: np.real(prob.get_val(prefix + name, units=units))  # noqa: E731
+    kin = o["kinematics_inputs"] or o["waveform_inputs"]      # A, delta per node: the inputs' values
     args = dict(f=g("f", "Hz"), Phi=g("Phi", "rad"), R=g("R", "m"), c_root=g("c_root", "m"), m_w=g("m_w", "kg"),
-                kappa=o["kappa"], delta=o["delta"], A=o["pitch_amplitude"],
+                kappa=g("kappa") if o["waveform_inputs"] else o["kappa"],
+                delta=g("delta") if kin else o["delta"], A=g("pitch_amplitude", "rad") if kin else o["pitch_amplitude"],
                 samples_per_period=o["samples_per_period"])
     out = {}
     for model in ip.INERTIA_MODELS:

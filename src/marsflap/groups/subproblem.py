@@ -18,7 +18,7 @@ INPUT_UNITS = units_of((
     "mass", "altitude", "aspect_ratio", "reduced_frequency", "mach_max", "battery_fraction",
     "m_payload", "flight_time_required", "eta_flap", "eta_pitch", "specific_power", "torque_density",
     "efficiency", "specific_energy", "depth_of_discharge", "structure_fraction", "m_avionics", "P_avionics",
-    "wing_mass_fraction", "wing_areal_density"))
+    "wing_mass_fraction", "wing_areal_density", "pitch_amplitude", "delta"))
 
 
 def _serial_comm():
