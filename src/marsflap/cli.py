@@ -19,8 +19,8 @@ import os
 import re
 import sys
 
-from .cli_arguments import (LIFT_MARGIN_HELP, _fraction, _mach, _positive, parse_frequency, parse_length,
-                            parse_lift_margin, parse_mass, parse_time)
+from .cli_arguments import (LIFT_MARGIN_HELP, _fraction, _mach, _positive, parse_angle, parse_frequency,
+                            parse_length, parse_lift_margin, parse_mass, parse_time)
 from .cli_mission import _mission
 from .cli_optimise import _optimise
 from .cli_size import _size
@@ -143,6 +143,13 @@ def build_parser():
                       help="flag designs whose cycle-maximum Mach number over the wing exceeds this "
                            "(default 0.3, the incompressibility bound)")
     size.add_argument("--lift-margin", type=parse_lift_margin, default=1.0, metavar="M|band", help=LIFT_MARGIN_HELP)
+    size.add_argument("--pitch-amplitude", type=parse_angle, default=None, metavar="ANGLE",
+                      help="pitch amplitude A of eq. 4 with its unit, e.g. 40deg or 0.7rad (default: the paper's "
+                           "45deg); a surrogate trained only at the paper's kinematics refuses other values (use "
+                           "e.g. --surrogate quasi-steady-kinematics, low fidelity)")
+    size.add_argument("--delta", type=_positive("delta"), default=None,
+                      help="pitch rotation shape delta of eq. 4 (0: sinusoid, large: square wave; default the "
+                           "paper's 2); as --pitch-amplitude, only with a surrogate that takes it")
     size.add_argument("--json", action="store_true", help="print one JSON object")
     size.set_defaults(func=_size)
 

@@ -1,5 +1,5 @@
 """The values the ``marsflap`` command line accepts (:mod:`marsflap.cli`): a quantity as a number with
-its unit (a mass, a flight time, a length, a frequency; a unit is required), a Mach number in (0, 1),
+its unit (a mass, a flight time, a length, a frequency, an angle; a unit is required), a Mach number in (0, 1),
 a fraction in [0, 1], a positive number and a lift margin (a number >= 1 or 'band'),
 each refused with an error that names the option, the value and what is allowed."""
 
@@ -38,6 +38,15 @@ def parse_mass(text):
     """'10g', '0.5 kg', '250mg' -> kg (a unit is required).  Its range is not checked here: the model
     checks each mass once, where it enters (the variable table's range)."""
     return _parse_quantity(text, "mass", _MASS_UNITS, ("g", "kg"), positive=False)
+
+
+_ANGLE_UNITS = {"deg": math.pi / 180.0, "rad": 1.0}
+
+
+def parse_angle(text):
+    """'40deg', '0.7 rad' -> rad (a unit is required: ``--pitch-amplitude 40`` could be degrees or
+    radians).  Its range is not checked here: the model checks it where it enters (the variable table)."""
+    return _parse_quantity(text, "angle", _ANGLE_UNITS, ("deg", "rad"), positive=False)
 
 
 _TIME_UNITS = {"s": 1.0, "min": 60.0, "h": 3600.0}

@@ -63,11 +63,13 @@ def _size(args):
                           battery_fraction=args.battery_fraction, power_surrogate=args.power_surrogate,
                           inertia=args.inertia, local_mach_limit=args.local_mach_limit,
                           power_model=args.power_model, phase_surrogate=args.phase_surrogate,
-                          lift_margin=args.lift_margin, bands=True)
+                          lift_margin=args.lift_margin, bands=True, pitch_amplitude=args.pitch_amplitude,
+                          delta=args.delta)
     except om.AnalysisError as err:         # the API's option, as the flag that sets it here
         raise om.AnalysisError(str(err).replace(*DOMAIN_HINT)) from err
     record = {"mass_kg": args.mass, "aspect_ratio": args.aspect_ratio, "reduced_frequency": args.reduced_frequency,
-              "mach_max": args.mach_max, "atmosphere": args.atmosphere, "k_convention": args.k_convention}
+              "mach_max": args.mach_max, "atmosphere": args.atmosphere, "k_convention": args.k_convention,
+              **kinematics_record(args)}
     if args.altitude is not None:
         record["altitude_m"] = args.altitude
     record.update({key: size_key_value(res, name, unit) for key, (name, unit) in SIZE_KEYS.items()})
@@ -102,6 +104,15 @@ def _size(args):
     return 0
 
 
+def kinematics_record(args):
+    """The pitch amplitude (deg) and delta of eq. 4 the design is sized at: the flags', or the paper's."""
+    import math
+    from .variables import VARIABLES
+    A = VARIABLES["pitch_amplitude"].default if args.pitch_amplitude is None else args.pitch_amplitude
+    delta = VARIABLES["delta"].default if args.delta is None else args.delta
+    return {"pitch_amplitude_deg": math.degrees(A), "delta": float(delta)}
+
+
 def _size_bands(record, res, given_margin):
     """Add the lift margin and the bands (:mod:`marsflap.explore.uncertainty`) to a ``size`` record:
     'bands' {JSON key: {low, high, plus_minus, relative, from, contributions, source}}, 'band_errors'
@@ -130,6 +141,8 @@ def format_table(record):
             ("aspect ratio AR", f"{record['aspect_ratio']:g}"),
             ("reduced frequency k (input)", f"{record['reduced_frequency']:g}"),
             ("reduced frequency pi f c/U_ref (actual)", f"{record['k_actual']:.4g}"),
+            *([("pitch amplitude A, rotation shape delta (eq. 4)",
+                f"{record['pitch_amplitude_deg']:.4g} deg, {record['delta']:.4g}")] if "delta" in record else []),
             ("atmosphere", record["atmosphere"]),
             ("Reynolds number Re", f"{record['Re']:.5g}" + _band(record, "Re")),
             ("mean lift coefficient <CL>", f"{record['CL']:.4f}" + _band(record, "CL")),
