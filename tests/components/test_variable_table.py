@@ -25,6 +25,7 @@ MODELS = [
     ("marsflap.groups.hover_vehicle:HoverVehicle", {"kinematics_inputs": True, "power_model": "upper-bound"}),
     ("marsflap.groups.mission_sizing:MissionSizing", {}),
     ("marsflap.groups.mission_sizing:MissionSizing", {"wing_mass_model": "areal", "pitch_actuated": False}),
+    ("marsflap.groups.mission_sizing:MissionSizing", {"kinematics_inputs": True}),
 ]
 
 #: component classes not in the models above, with the reason

@@ -14,6 +14,7 @@ import openmdao.api as om
 
 from ..components.actuator_loads import ActuatorLoads
 from ..components.actuator_mass import ActuatorMass
+from ..components.kinematic_inputs import declare_kinematics_option
 from ..components.battery_sizing import BatterySizing
 from ..components.mass_budget import MassBudget
 from ..components.structure_mass import StructureMass
@@ -62,6 +63,7 @@ def declare_mission_options(options):
                     desc="time samples per period of the power means and load histories")
     options.declare("power_model", default=None, values=POWER_MODELS, allow_none=True,
                     desc="HoverVehicle's power model ('eq16-18' or 'upper-bound'); None: its default")
+    declare_kinematics_option(options)
 
 
 class MissionBudget(om.Group):
@@ -78,7 +80,9 @@ class MissionBudget(om.Group):
     a ``battery_fraction`` would contradict the mission budget, so they do not exist here; the battery is
     ``m_battery`` of BatterySizing (required flight time, eq. 21 inverted).  ``pitch_actuated=False``:
     passive pitch, its power delivered by the flap actuator (see
-    :class:`~marsflap.components.actuator_mass.ActuatorMass`).
+    :class:`~marsflap.components.actuator_mass.ActuatorMass`).  ``kinematics_inputs=True``: the pitch
+    amplitude ``pitch_amplitude`` and ``delta`` of eq. 4 are promoted inputs (the paper's values by
+    default) of HoverVehicle and ActuatorLoads (see :class:`~marsflap.groups.hover_vehicle.HoverVehicle`).
     """
 
     def initialize(self):
@@ -88,7 +92,8 @@ class MissionBudget(om.Group):
         o = self.options
         return dict(num_nodes=o["num_nodes"], atmosphere=o["atmosphere"], k_convention=o["k_convention"],
                     surrogate=o["surrogate"], domain_check=o["domain_check"], maxiter=o["maxiter"],
-                    samples_per_period=o["samples_per_period"], power_model=o["power_model"], endurance=False)
+                    samples_per_period=o["samples_per_period"], power_model=o["power_model"], endurance=False,
+                    kinematics_inputs=o["kinematics_inputs"])
 
     def setup(self):
         o = self.options
@@ -104,7 +109,8 @@ class MissionBudget(om.Group):
         self.add_subsystem("actuator_loads",
                            ActuatorLoads(num_nodes=n, samples_per_period=o["samples_per_period"],
                                          kappa=waveforms.KAPPA_DEFAULT, delta=waveforms.DELTA_DEFAULT,
-                                         pitch_amplitude=waveforms.PITCH_AMPLITUDE_DEFAULT),
+                                         pitch_amplitude=waveforms.PITCH_AMPLITUDE_DEFAULT,
+                                         kinematics_inputs=o["kinematics_inputs"]),
                            promotes=["*"])
         self.add_subsystem("actuator_mass", ActuatorMass(num_nodes=n, actuator=o["actuator"],
                                                          pitch_actuated=o["pitch_actuated"]),

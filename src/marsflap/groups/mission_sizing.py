@@ -75,6 +75,10 @@ class MissionSizing(MissionBudget):
         for name, units in MISSION_INPUTS.items():
             v = self.get_val(name, units=units) if units else self.get_val(name)
             vals[name] = np.broadcast_to(np.real(np.asarray(v, dtype=complex)), (n,)).astype(float).copy()
+        if self.options["kinematics_inputs"]:          # A (rad) and delta of eq. 4, per mission
+            for name, units in (("pitch_amplitude", "rad"), ("delta", None)):
+                v = self.get_val(name, units=units) if units else self.get_val(name)
+                vals[name] = np.broadcast_to(np.real(np.asarray(v, dtype=complex)), (n,)).astype(float).copy()
         if self.options["wing_mass_model"] == "fraction":
             vals["wing_mass_fraction"] = np.real(self.get_val("wing_mass_fraction")).astype(float).copy()
         else:
@@ -85,7 +89,7 @@ class MissionSizing(MissionBudget):
         """Options of the open-loop MissionBudget the scan evaluates (same model, no outer loop)."""
         return {k: self.options[k] for k in ("atmosphere", "k_convention", "surrogate", "maxiter", "actuator",
                                               "pitch_actuated", "wing_mass_model", "samples_per_period",
-                                              "power_model")}
+                                              "power_model", "kinematics_inputs")}
 
     def guess_nonlinear(self, inputs, outputs, residuals):
         vals = self.mission_inputs()           # find_fixed_point checks them (check_mission_inputs)
