@@ -37,7 +37,9 @@ def test_stated_precision_is_the_registry_s(vehicle):
 
 
 def test_a_model_without_stated_precision_has_only_the_spread():
-    acc, stated = u.stated_precision("quasi-steady"), u.precision_stated("quasi-steady")
+    # the medium-mesh NS model without the mesh correction states no rms error (the quasi-steady models
+    # carry their difference to the NS data: tests/surrogate/test_ns_setup_validation.py)
+    acc, stated = u.stated_precision("navier-stokes"), u.precision_stated("navier-stokes")
     assert acc == {q: 0.0 for q in u.QUANTITIES} and not any(stated.values())
     text = u.source_text("CL", u.error_sources(acc, {"CL": np.array([0.01])}, stated)["CL"])
     assert "no data precision stated" in text and "ensemble spread (network disagreement) 1 %" in text

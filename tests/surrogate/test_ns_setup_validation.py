@@ -33,3 +33,29 @@ def test_every_ns_model_names_its_validation_as_accuracy(name):
 def test_the_low_fidelity_model_claims_no_ns_validation():
     assert registry.validation("quasi-steady") is None
     assert "Li & Nabawy" not in registry.describe("quasi-steady")
+
+
+def test_low_fidelity_band_is_the_recorded_qs_ns_difference():
+    """The quasi-steady models carry their rms difference to the NS data as their band (not the
+    ensemble spread alone), and the numbers are those of the QS-vs-NS comparison."""
+    import csv
+    import math
+
+    from marsflap.explore import uncertainty
+    root = Path(__file__).resolve().parents[2]
+    rows = list(csv.DictReader(open(root / registry.LOW_FIDELITY_ERROR["record"])))
+    assert len(rows) == 125
+    for q, stated in registry.LOW_FIDELITY_ERROR["rms_pct"].items():
+        rms = math.sqrt(sum(float(r[f"{q}_diff_pct"]) ** 2 for r in rows) / len(rows))
+        assert rms == pytest.approx(stated, abs=0.05), q
+    for name in ("quasi-steady", "quasi-steady-kinematics"):
+        assert registry.stated_precision(name)["CL"] == pytest.approx(0.447)
+        basis = uncertainty.precision_stated(name)["CL"]
+        assert basis.startswith("low-fidelity model: rms difference to marsflap's medium-mesh NS data")
+        src = uncertainty.error_sources(uncertainty.stated_precision(name), {"CL": [0.001]},
+                                        uncertainty.precision_stated(name))["CL"]
+        assert "data precision 44.7 % (low-fidelity model" in uncertainty.source_text("CL", src)
+        assert "accuracy: low-fidelity model: rms difference" in registry.describe(name)
+    ns = uncertainty.error_sources(uncertainty.stated_precision("default"), {"CL": [0.001]},
+                                   uncertainty.precision_stated("default"))["CL"]
+    assert "(stated combined rms error against finer meshes, taken as half-width)" in uncertainty.source_text("CL", ns)

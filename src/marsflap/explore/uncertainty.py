@@ -54,11 +54,14 @@ QUANTITIES = {"CL": ("CL_factor", "<CL>"), "CP_aero_flap": ("CP_aero_flap_factor
 #: what the bands leave out (the precision/accuracy split of issue 19), in every band's method
 NOT_IN_BAND = ("a precision band: the NS set-up's accuracy against a published computation (Li & Nabawy "
                "2022, at Re 100 and 1000; the model's description states it) is not in it")
+#: what "data precision" is, in the method texts
+DATA_PRECISION = ("data precision (the error the model's data state: for mesh-corrected NS data their combined "
+                  "rms error against finer meshes, for the low-fidelity quasi-steady models their rms difference "
+                  "to the NS data; taken as the band half-width)")
 #: how the bands are computed, for tables and JSON
 METHOD = ("linearised: OpenMDAO analytic total derivatives through the Newton loop(s) of each number with "
           "respect to multiplicative error factors on <CL> (in the lift balance) and on the aerodynamic power "
-          "of each axis; coefficient errors = data precision (stated combined rms error against finer meshes, taken as the band "
-          "half-width) and ensemble spread (network disagreement), root-sum-square; the three coefficients' "
+          "of each axis; coefficient errors = " + DATA_PRECISION + " and ensemble spread (network disagreement), root-sum-square; the three coefficients' "
           "errors combined root-sum-square; " + NOT_IN_BAND)
 
 #: outputs of the sizing loop that carry a band: size_design key -> (promoted name, units)
@@ -86,9 +89,11 @@ def stated_precision(surrogate="default"):
 
 
 def precision_stated(surrogate="default"):
-    """{quantity: bool}: whether the data of model ``surrogate`` state an accuracy for it."""
+    """{quantity: basis}: what the stated error of model ``surrogate`` for the quantity measures
+    (:func:`marsflap.surrogate.registry.precision_basis`, a phrase), False where nothing is stated."""
     errors = registry.stated_precision(surrogate)
-    return {q: q in errors for q in QUANTITIES}
+    basis = registry.precision_basis(surrogate)
+    return {q: (basis if q in errors else False) for q in QUANTITIES}
 
 
 def _get(prob, name):
@@ -137,8 +142,10 @@ def error_sources(accuracy, spread, stated=None, i=0):
     out = {}
     for q, s in spread.items():
         e_d, e_s = float(accuracy.get(q, 0.0)), float(np.ravel(s)[i])
+        basis = (stated or {}).get(q, e_d > 0)
         out[q] = {"data_precision": e_d, "ensemble_spread": e_s, "combined": math.hypot(e_d, e_s),
-                  "precision_stated": bool((stated or {}).get(q, e_d > 0))}
+                  "precision_stated": bool(basis),
+                  "precision_basis": basis if isinstance(basis, str) else (registry.CORRECTED_NS_BASIS if basis else None)}
     return out
 
 
@@ -146,8 +153,9 @@ def source_text(q, src):
     """'<CL>: data precision 9.3 % (stated rms error, as half-width) + ensemble spread (network
     disagreement) 0.06 %, root-sum-square 9.3 %' for one quantity's entry of :func:`error_sources`."""
     label = QUANTITIES[q][1]
-    data = (f"data precision {100 * src['data_precision']:.1f} % (stated combined rms error against finer "
-            f"meshes, taken as half-width)" if src["precision_stated"] else "no data precision stated by the model")
+    basis = src.get("precision_basis") or registry.CORRECTED_NS_BASIS
+    data = (f"data precision {100 * src['data_precision']:.1f} % ({basis})" if src["precision_stated"]
+            else "no data precision stated by the model")
     return (f"{label}: {data} + ensemble spread (network disagreement) {100 * src['ensemble_spread']:.2g} % "
             f"-> {100 * src['combined']:.3g} % (root-sum-square)")
 
@@ -332,8 +340,7 @@ def design_bands(prob, outputs, surrogate="default", power_surrogate=None):
 #: how mission bands are computed, for tables and JSON
 MISSION_METHOD = ("band ends by direct re-solves of the mission (both Newton loops) at each coefficient's error "
                   "factor 1 -/+ e (the mass spiral is far from linear in <CL>), the coefficients' shifts combined "
-                  "root-sum-square per side; coefficient errors = data precision (stated combined rms error against finer meshes, taken "
-                  "as the band half-width) and ensemble spread (network disagreement), root-sum-square; "
+                  "root-sum-square per side; coefficient errors = " + DATA_PRECISION + " and ensemble spread (network disagreement), root-sum-square; "
                   "'linearised_plus_minus': the first-order band from OpenMDAO analytic totals, for comparison; "
                   + NOT_IN_BAND)
 

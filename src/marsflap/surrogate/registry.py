@@ -214,12 +214,44 @@ def validation_text(record):
             f"<CL> {points} ({record['record']})")
 
 
+#: the low-fidelity (quasi-steady) models' distance to marsflap's NS data: the rms over the 125 grid
+#: cases of the eq. 7 difference (NS - QS)/NS of the quasi-steady data set against the medium-mesh NS
+#: data (runs/results/compare_qs_ns/compare_qs_ns.csv; a test keeps these equal to it).  Measured at
+#: the paper's kinematics (A 45 deg, delta 2); for the five-input model away from them it is the best
+#: estimate there is, not a measurement.  This is the band a low-fidelity number carries.
+LOW_FIDELITY_ERROR = {
+    "datasets": ("quasi_steady", "quasi_steady_kinematics"),
+    "rms_pct": {"CL": 44.7, "CP_aero_flap": 18.6, "CP_aero_pitch": 71.0},
+    "basis": ("low-fidelity model: rms difference to marsflap's medium-mesh NS data over the 125 grid cases, "
+              "at A 45 deg and delta 2 (runs/results/compare_qs_ns), taken as half-width"),
+    "record": "runs/results/compare_qs_ns/compare_qs_ns.csv",
+}
+
+#: what the precision of corrected NS data is (the text beside a band)
+CORRECTED_NS_BASIS = "stated combined rms error against finer meshes, taken as half-width"
+
+
+def _trained_on(name):
+    return load_ensemble(name, "CL").manifest.get("trained_on") or {}
+
+
 def stated_precision(name="default"):
-    """{quantity: relative error} the training data of model ``name`` state: the combined error (an rms
-    relative error against marsflap's finer meshes, campaign.mesh_correction) of mesh-corrected data,
-    from the manifest of its <CL> network; {} where the data state none."""
-    source = (load_ensemble(name, "CL").manifest.get("trained_on") or {}).get("source") or {}
+    """{quantity: relative error} the band of model ``name`` rests on: for mesh-corrected NS data the
+    combined error (an rms relative error against marsflap's finer meshes, campaign.mesh_correction)
+    from the manifest of its <CL> network; for the low-fidelity quasi-steady models their rms
+    difference to the NS data (:data:`LOW_FIDELITY_ERROR`); {} where nothing is stated."""
+    trained_on = _trained_on(name)
+    if trained_on.get("dataset") in LOW_FIDELITY_ERROR["datasets"]:
+        return {q: v / 100.0 for q, v in LOW_FIDELITY_ERROR["rms_pct"].items()}
+    source = trained_on.get("source") or {}
     return {q: float(e) for q, e in ((source.get("mesh_correction") or {}).get("combined_error") or {}).items()}
+
+
+def precision_basis(name="default"):
+    """What :func:`stated_precision` of model ``name`` measures (a phrase for band texts), None if nothing."""
+    if _trained_on(name).get("dataset") in LOW_FIDELITY_ERROR["datasets"]:
+        return LOW_FIDELITY_ERROR["basis"]
+    return CORRECTED_NS_BASIS if stated_precision(name) else None
 
 
 def describe(name="default"):
@@ -231,7 +263,10 @@ def describe(name="default"):
     dataset = m["trained_on"]["dataset"]
     accuracy = KNOWN_ACCURACY.get(dataset)
     corrected = stated_precision(name)
-    if corrected:       # the corrected data carry their own measured error (campaign.mesh_correction)
+    if dataset in LOW_FIDELITY_ERROR["datasets"]:
+        accuracy = (f"accuracy: {LOW_FIDELITY_ERROR['basis'].replace(', taken as half-width', '')}: "
+                    + ", ".join(f"{q} {v:.1f} %" for q, v in LOW_FIDELITY_ERROR["rms_pct"].items()))
+    elif corrected:     # the corrected data carry their own measured error (campaign.mesh_correction)
         accuracy = ("precision (against marsflap's own finer meshes): mesh-corrected medium data, "
                     "combined error (leave-one-out and target uncertainty) " + ", ".join(f"{q} {100 * e:.1f} %" for q, e in corrected.items()))
     checked = validation(name)
