@@ -93,6 +93,7 @@ def test_input_sources_are_every_components_inputs_in_execution_order_with_their
     assert got == [("f", "x", "_auto_ivc.v0"), ("f", "y", "_auto_ivc.v1"),
                    ("g", "x", "_auto_ivc.v0"), ("g", "y", "_auto_ivc.v1")]
     assert [p.model.get_source(f"{c}.{rel}") for c, rel, _ in got] == [src for *_, src in got]
+    assert compat.root_model(p.model.g) is p.model and compat.root_model(p.model) is p.model
 
 
 def test_check_cache_lives_as_long_as_one_setup():

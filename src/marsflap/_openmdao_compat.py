@@ -83,15 +83,22 @@ def check_cache(system):
     return entry[1]
 
 
+def root_model(system):
+    """The model (top group) of the set-up Problem that ``system`` belongs to.
+
+    Why private: a system reaches the model it belongs to only through
+    ``_problem_meta['model_ref']`` (3.45.1)."""
+    return system._problem_meta["model_ref"]()
+
+
 def input_sources(system):
     """(component, input name relative to it, absolute name of its source) of every input of every
     component of the model that ``system`` belongs to, in execution order.
 
-    Why private: a component reaches the model it belongs to only through
-    ``_problem_meta['model_ref']`` (3.45.1); the rest (``system_iter``, ``get_io_metadata``,
+    Private only through :func:`root_model`; the rest (``system_iter``, ``get_io_metadata``,
     ``get_source``) is public."""
     from openmdao.core.component import Component
-    model = system._problem_meta["model_ref"]()
+    model = root_model(system)
     for comp in model.system_iter(recurse=True, include_self=True, typ=Component):
         for rel in comp.get_io_metadata(iotypes="input", return_rel_names=True):
             abs_name = f"{comp.pathname}.{rel}" if comp.pathname else rel

@@ -19,7 +19,9 @@ Each range is checked once, where the value enters: a component lists the table 
 (``checked_inputs``) and :func:`check_entering` checks one of them only if the component is the first
 such component, in execution order, that reads the value (the same source): in a HoverVehicle the
 mass is checked by LiftWeightBalance, not again by FlappingPower and BatteryEndurance, while each of
-them used alone still checks it.  A bad value raises :class:`InputRangeError`, an
+them used alone still checks it.  A group that checks values itself before its components run lists
+them in its own ``checked_inputs`` and its components leave them alone (MissionSizing checks the
+mission inputs where they enter, in the feasibility scan that starts its solve).  A bad value raises :class:`InputRangeError`, an
 ``om.AnalysisError`` (inside a run: a DOE records the case as failed) that is also a ``ValueError``
 (what set-up code and :func:`marsflap.explore.sizing.size_design` callers catch).
 """
@@ -29,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 import openmdao.api as om
 
-from ._openmdao_compat import check_cache, input_sources
+from ._openmdao_compat import check_cache, input_sources, root_model
 from .physics.mass_budget import (AVIONICS_MASS_DEFAULT, AVIONICS_POWER_DEFAULT, DEPTH_OF_DISCHARGE_DEFAULT,
                                   STRUCTURE_FRACTION_DEFAULT, WING_AREAL_DENSITY_DEFAULT)
 from .physics.power import BATTERY_SPECIFIC_ENERGY_DEFAULT, EFFICIENCY_DEFAULT, WING_MASS_FRACTION_DEFAULT
@@ -255,10 +257,16 @@ def check_entering(comp, inputs):
 def _own_checks(comp):
     cache = check_cache(comp)
     if "owners" not in cache:
-        owners = {}
+        owners, claims = {}, {}
+        # a group that checks values itself before its components run (MissionSizing, in
+        # guess_nonlinear) lists them in its checked_inputs: its own components leave them alone
+        for g in root_model(comp).system_iter(recurse=True, include_self=True, typ=om.Group):
+            for name in getattr(g, "checked_inputs", ()):
+                claims.setdefault(g.get_source(name), []).append(g.pathname + "." if g.pathname else "")
         for c, rel_name, source in input_sources(comp):
             if rel_name in getattr(c, "checked_inputs", ()) and source not in owners:
-                owners[source] = (c.pathname, rel_name)
+                if not any(c.pathname.startswith(prefix) for prefix in claims.get(source, ())):
+                    owners[source] = (c.pathname, rel_name)
         cache["owners"] = owners
     if comp.pathname not in cache:
         own = set(cache["owners"].values())

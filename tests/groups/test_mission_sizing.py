@@ -155,3 +155,43 @@ def test_outer_newton_failure_names_the_mission():
         prob.run_model()
     res = prob.model.mission.get_val("mass", kind="residual")
     assert 1e-10 < abs(res[0]) < 0.1
+
+
+def test_each_mission_input_is_range_checked_once_per_solve(monkeypatch):
+    """Issue 21: a mission solve checked its inputs 3 times (before the scan, in the scan's budget
+    model, in MissionSizing's own components).  Now once, where they enter the solve: before the scan;
+    no component of either model checks them again (others, e.g. the scan-set mass, still are)."""
+    import marsflap.groups.mission_scan as scan
+    import marsflap.variables as variables
+    from marsflap.groups.mission_budget import mission_checked
+    by_components, calls = set(), []
+    own, check = variables._own_checks, scan.check_mission_inputs
+
+    def spy_own(comp):
+        names = own(comp)
+        by_components.update(names)
+        return names
+
+    def spy_check(values, *args, **kwargs):
+        calls.append(sorted(values))
+        return check(values, *args, **kwargs)
+    monkeypatch.setattr(variables, "_own_checks", spy_own)
+    monkeypatch.setattr(scan, "check_mission_inputs", spy_check)
+    prob = solve_mission(**MISSION, **WHAT_IF)
+    assert abs(prob.get_val("mass_required")[0] / prob.get_val("mass")[0] - 1) < 1e-9
+    assert len(calls) == 1 and set(mission_checked()) <= set(calls[0])
+    assert by_components & set(mission_checked()) == set()
+    assert "mass" in by_components
+
+
+@pytest.mark.parametrize("inputs, message", [
+    (dict(eta=1.5), "eta_flap = 1.5 (node 0) is outside the allowed range [0, 1]"),
+    (dict(aspect_ratio=0.0), "aspect_ratio = 0 (node 0) is outside the allowed range (0, 20]"),
+    (dict(m_avionics=-1e-3), "m_avionics = -0.001 kg (node 0) is outside the allowed range [0, inf] kg"),
+])
+def test_a_bad_mission_input_is_one_clear_error(inputs, message):
+    from marsflap.variables import InputRangeError
+    with pytest.raises(InputRangeError) as info:
+        solve_mission(**{**MISSION, **WHAT_IF, **inputs})
+    assert str(info.value) == message
+    assert isinstance(info.value, ValueError) and isinstance(info.value, om.AnalysisError)

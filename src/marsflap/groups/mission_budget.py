@@ -33,16 +33,27 @@ MISSION_INPUTS = units_of((
     "structure_fraction", "m_avionics", "P_avionics"))
 
 
-#: the mission inputs :func:`check_mission_inputs` checks, in this order (ranges: the variable table)
+#: the mission inputs :func:`check_mission_inputs` checks, in this order (ranges: the variable table),
+#: plus the wing-mass input of the wing mass model (:func:`mission_checked`)
 MISSION_CHECKED = ("m_payload", "m_avionics", "flight_time_required", "eta_flap", "eta_pitch", "specific_power",
                    "torque_density", "efficiency", "specific_energy", "depth_of_discharge", "structure_fraction",
-                   "P_avionics")
+                   "P_avionics", "aspect_ratio", "reduced_frequency", "mach_max")
+
+#: the wing-mass input of each wing mass model
+_WING_MASS_INPUT = {"fraction": "wing_mass_fraction", "areal": "wing_areal_density"}
+
+
+def mission_checked(wing_mass_model="fraction"):
+    """The inputs a mission solve checks where they enter, before its scan (:data:`MISSION_CHECKED` and
+    the wing-mass input): the ``checked_inputs`` of MissionSizing and of the scan's budget model."""
+    return MISSION_CHECKED + (_WING_MASS_INPUT[wing_mass_model],)
 
 
 def check_mission_inputs(values, error=InputRangeError):
-    """Raise ``error`` naming the first mission input outside its range in the variable table (before
-    any scan or solve: the scan's own model would report it wrapped in the scan's failure)."""
-    for name in MISSION_CHECKED:
+    """Raise ``error`` naming the first mission input of ``values`` outside its range in the variable
+    table.  The one check of a mission solve's inputs: where they enter, before the feasibility scan
+    (whose budget model, like MissionSizing's own components, then leaves them alone)."""
+    for name in mission_checked("fraction") + ("wing_areal_density",):
         if name in values:
             check(name, values[name], error=error)
 

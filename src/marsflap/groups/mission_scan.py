@@ -14,7 +14,7 @@ naming the binding limit.
 import numpy as np
 import openmdao.api as om
 
-from .mission_budget import InfeasibleMissionError, MissionBudget, check_mission_inputs
+from .mission_budget import InfeasibleMissionError, MissionBudget, check_mission_inputs, mission_checked
 from .subproblem import new_problem, set_inputs
 
 _BUDGET_PROBLEMS = {}
@@ -23,12 +23,21 @@ _BUDGET_PROBLEMS = {}
 SPIRAL_OUTPUTS = ("mass_required", "m_wings", "m_actuators", "m_structure", "m_battery")
 
 
+class _ScanBudget(MissionBudget):
+    """The scan's open-loop budget: its mission inputs were checked where they entered the scan
+    (:func:`mass_spiral`, :func:`find_fixed_point`), so its components leave them alone."""
+
+    @property
+    def checked_inputs(self):
+        return mission_checked(self.options["wing_mass_model"])
+
+
 def _budget_problem(options, n):
     key = (tuple(sorted(options.items())), n)
     if key not in _BUDGET_PROBLEMS:
         if len(_BUDGET_PROBLEMS) > 8:
             _BUDGET_PROBLEMS.clear()
-        prob = new_problem(MissionBudget(num_nodes=n, domain_check="ignore", **options), "budget")
+        prob = new_problem(_ScanBudget(num_nodes=n, domain_check="ignore", **options), "budget")
         prob.setup()
         _BUDGET_PROBLEMS[key] = prob
     return _BUDGET_PROBLEMS[key]
@@ -41,7 +50,14 @@ def mass_spiral(values, options, masses):
     :data:`~marsflap.groups.mission_budget.MISSION_INPUTS` (plus ``wing_mass_fraction`` or
     ``wing_areal_density``); ``options``: MissionBudget options; ``masses``: array (N, P) in kg.
     Returns {name: array (N, P)} for ``mass`` and :data:`SPIRAL_OUTPUTS` (kg) and ``out_of_domain``
-    (bool: outside the surrogates' training domain)."""
+    (bool: outside the surrogates' training domain).  The values are range-checked here, where they
+    enter (:func:`~marsflap.groups.mission_budget.check_mission_inputs`)."""
+    check_mission_inputs(values)
+    return _spiral(values, options, masses)
+
+
+def _spiral(values, options, masses):
+    """:func:`mass_spiral` of values already checked."""
     masses = np.atleast_2d(np.asarray(masses, float))
     N, P = masses.shape
     prob = _budget_problem(options, N * P)
@@ -134,7 +150,7 @@ def find_fixed_point(values, options, n_points=25, max_mass=5.0, raise_errors=Tr
     Raises :class:`~marsflap.groups.mission_budget.InfeasibleMissionError` naming the binding limit
     (or, with ``raise_errors=False``, returns NaN there and the messages as a second value)."""
     values = {k: np.atleast_1d(np.asarray(v, float)) for k, v in values.items()}
-    check_mission_inputs(values, error=om.AnalysisError)
+    check_mission_inputs(values)              # the one range check of a mission solve's inputs
     N = max(len(v) for v in values.values())
     values = {k: np.broadcast_to(v, (N,)).copy() for k, v in values.items()}
     fixed = values["m_payload"] + values["m_avionics"]
@@ -149,7 +165,7 @@ def find_fixed_point(values, options, n_points=25, max_mass=5.0, raise_errors=Tr
                 raise InfeasibleMissionError(msg)
     lo = np.maximum(1.02 * fixed, 1e-4)
     masses = np.exp(np.linspace(np.log(lo), np.log(np.maximum(max_mass, 1.1 * lo)), n_points).T)  # (N, P)
-    sp = mass_spiral(values, options, masses)
+    sp = _spiral(values, options, masses)
     closure = sp["mass_required"] / sp["mass"] - 1.0
     out = np.full(N, np.nan)
     messages = [None] * N
@@ -166,7 +182,7 @@ def find_fixed_point(values, options, n_points=25, max_mass=5.0, raise_errors=Tr
             i = int(np.argmin(np.where(ok, c, np.inf)))
             rows.append(np.exp(np.linspace(np.log(m[max(i - 1, 0)]), np.log(m[min(i + 1, len(m) - 1)]), n_points)))
         sub = {k: v[todo] for k, v in values.items()}
-        fine = mass_spiral(sub, options, np.array(rows))
+        fine = _spiral(sub, options, np.array(rows))
         fc = fine["mass_required"] / fine["mass"] - 1.0
         for r, j in enumerate(todo):
             window[j] = (fine["mass"][r], fc[r], ~fine["out_of_domain"][r])

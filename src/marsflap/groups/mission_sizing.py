@@ -12,7 +12,7 @@ import openmdao.api as om
 from ..components.gross_mass_balance import GrossMassBalance
 from .hover_sizing import NamedFailureNewtonSolver
 from .mission_budget import (MISSION_INPUTS, InfeasibleMissionError, MissionBudget,  # noqa: F401 (importers)
-                             check_mission_inputs, declare_mission_options)
+                             check_mission_inputs, declare_mission_options, mission_checked)
 from .mission_scan import find_fixed_point
 
 
@@ -42,7 +42,16 @@ class MissionSizing(MissionBudget):
     fixed point, and raises :class:`InfeasibleMissionError` naming the binding limit (battery fraction
     needed > 1, actuator mass grows faster than lift, no fixed point inside the surrogate's training
     domain) if there is none.  Scans are cached on the input values.
+
+    The mission inputs (:func:`~marsflap.groups.mission_budget.mission_checked`) are range-checked
+    once, where they enter the solve: by the scan (:func:`find_fixed_point`); the components inside
+    leave them alone (:func:`marsflap.variables.check_entering`).
     """
+
+    @property
+    def checked_inputs(self):
+        """The inputs whose ranges this group checks itself, in :meth:`guess_nonlinear`."""
+        return mission_checked(self.options["wing_mass_model"])
 
     def initialize(self):
         super().initialize()
@@ -88,7 +97,7 @@ class MissionSizing(MissionBudget):
                                               "power_model")}
 
     def guess_nonlinear(self, inputs, outputs, residuals):
-        vals = self.mission_inputs()           # find_fixed_point checks them (check_mission_inputs)
+        vals = self.mission_inputs()           # find_fixed_point checks them: checked_inputs
         key = tuple((k, v.tobytes()) for k, v in sorted(vals.items()))
         if key not in self._scan_cache:
             if len(self._scan_cache) > 64:
