@@ -144,5 +144,6 @@ def test_kinematics_partials_both_conventions(convention):
 
 
 def test_kinematics_rejects_amplitude_above_90_degrees():
-    with pytest.raises(om.AnalysisError, match=r"Phi = 143.2 deg .*reduced_frequency = 0.1, aspect_ratio = 2"):
+    with pytest.raises(om.AnalysisError, match=r"^reduced_frequency = 0.1 with aspect_ratio = 2 gives a flapping "
+                                               r"amplitude Phi = 143.2 deg \(node 0\); eq. 13 allows at most 90 deg"):
         run_component(Kinematics(), {"reduced_frequency": 0.1, "aspect_ratio": 2.0})

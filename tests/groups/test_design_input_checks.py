@@ -128,3 +128,28 @@ def test_a_component_used_alone_still_checks_its_inputs():
     prob.set_val("mass", 2000.0)
     with pytest.raises(om.AnalysisError, match=r"^mass = 2000 kg \(node 0\) is outside the allowed range"):
         prob.run_model()
+
+
+@pytest.mark.parametrize("k_convention, k, message", [
+    ("paper", 0.05, "reduced_frequency = 0.05 with aspect_ratio = 2 gives a flapping amplitude Phi = 286.5 deg "
+                    "(node 1); eq. 13 allows at most 90 deg (k AR >= 0.318)"),
+    ("consistent", 0.1, "reduced_frequency = 0.1 with aspect_ratio = 2 gives a flapping amplitude Phi = 286.5 deg "
+                        "(node 1); eq. 13 allows at most 90 deg (k AR >= 0.637)"),
+])
+def test_the_amplitude_limit_is_checked_once_in_kinematics(monkeypatch, k_convention, k, message):
+    """Issue 21: the Phi <= 90 deg limit of eq. 13 was checked by size_design before the model and
+    again by Kinematics; Kinematics, where Phi is computed, is now the one check."""
+    import marsflap.components.kinematics as kinematics
+    import marsflap.explore.sizing as sizing
+    from marsflap.variables import InputRangeError
+    calls = []
+    real = kinematics.check_flap_amplitude
+    monkeypatch.setattr(kinematics, "check_flap_amplitude", lambda *a, **kw: calls.append(a) or real(*a, **kw))
+    monkeypatch.setattr(sizing, "check_amplitude", lambda *a, **kw: pytest.fail("checked before the model"))
+    with pytest.raises(InputRangeError) as info:
+        size_design(0.01, [4.0, 2.0], [0.2, k], k_convention=k_convention, domain_check="ignore")
+    assert str(info.value) == message and isinstance(info.value, ValueError)
+    assert calls
+    calls.clear()
+    size_design(0.01, 4.0, 0.2, k_convention=k_convention, domain_check="ignore")
+    assert calls

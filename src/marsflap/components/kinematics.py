@@ -3,8 +3,8 @@
 import numpy as np
 import openmdao.api as om
 
-from ..physics.wing import R2_HAT, flapping_kinematics
-from ..variables import add_input, add_output, check_entering
+from ..physics.wing import R2_HAT, check_flap_amplitude, flapping_kinematics
+from ..variables import InputRangeError, add_input, add_output, check_entering
 
 K_CONVENTIONS = ("paper", "consistent")
 
@@ -15,7 +15,8 @@ class Kinematics(om.ExplicitComponent):
     eq. 14: f = U_ref/(2 pi Phi R2); and the reduced frequency the design actually has,
     k_actual = pi f c / U_ref (Table 1): 2k with the paper's eq. 13, k with the consistent form.
 
-    Phi must not exceed 90 deg (a half stroke of more than 180 deg is not a flapping wing).
+    Phi must not exceed 90 deg (a half stroke of more than 180 deg is not a flapping wing): the one
+    check of that limit on the way of a sizing (:func:`marsflap.physics.wing.check_flap_amplitude`).
     """
 
     #: table inputs whose range this component checks where the value enters the model
@@ -52,14 +53,8 @@ class Kinematics(om.ExplicitComponent):
         check_entering(self, inputs)
         values, partials = flapping_kinematics(k, AR, inputs["U_ref"], inputs["R2"], inputs["c"],
                                                self.options["k_convention"], self.options["r2"])
-        Phi = values["Phi"]
-        bad = np.real(Phi) > 0.5 * np.pi
-        if np.any(bad):
-            i = int(np.flatnonzero(bad)[0])
-            raise om.AnalysisError(
-                f"flapping amplitude Phi = {np.degrees(np.real(Phi[i])):.1f} deg (node {i}) exceeds 90 deg for "
-                f"reduced_frequency = {np.real(k[i]):g}, aspect_ratio = {np.real(AR[i]):g}; "
-                f"eq. 13 needs k * AR >= {1 / np.pi if self.options['k_convention'] == 'paper' else 2 / np.pi:.3f}")
+        check_flap_amplitude(k, AR, values["Phi"], self.options["k_convention"], self.options["r2"],
+                             error=InputRangeError)
         return values, partials
 
     def compute(self, inputs, outputs):

@@ -4,8 +4,6 @@
 the run scripts call them; problem scripts import them from :mod:`marsflap.api`.
 """
 
-import math
-
 import numpy as np
 
 from ..groups.hover_vehicle import inertia_report, power_report
@@ -29,7 +27,7 @@ def validate_design_inputs(mass, aspect_ratio, reduced_frequency, mach_max=0.1, 
     The ranges of the variable table (:data:`marsflap.variables.VARIABLES`): mass in [1 mg, 1 t];
     aspect ratio in (0, 20]; k in (0, 5]; 0 < M_max < 1; and the flapping amplitude of eq. 13 at
     most 90 deg.  :func:`size_design` does not call it: the model checks each range once, where the
-    value enters (:func:`marsflap.variables.check_entering`).
+    value enters (:func:`marsflap.variables.check_entering`), and the amplitude in Kinematics.
     """
     check_preset(atmosphere)
     check_values(dict(mass=mass, aspect_ratio=aspect_ratio, reduced_frequency=reduced_frequency, mach_max=mach_max))
@@ -38,16 +36,13 @@ def validate_design_inputs(mass, aspect_ratio, reduced_frequency, mach_max=0.1, 
 
 def check_amplitude(aspect_ratio, reduced_frequency, k_convention="paper"):
     """Raise ValueError where the flapping amplitude of eq. 13 exceeds 90 deg (designs whose AR and k
-    are in range; the model reports the others)."""
-    from ..physics.wing import flap_amplitude
+    are in range; :func:`marsflap.physics.wing.check_flap_amplitude`, which Kinematics calls in a run)."""
+    from ..physics.wing import check_flap_amplitude, flap_amplitude
     AR, k = np.broadcast_arrays(np.atleast_1d(np.asarray(aspect_ratio, float)),
                                 np.atleast_1d(np.asarray(reduced_frequency, float)))
     ok = VARIABLES["aspect_ratio"].contains(AR) & VARIABLES["reduced_frequency"].contains(k)
     Phi = np.where(ok, flap_amplitude(np.where(ok, k, 1.0), np.where(ok, AR, 1.0), k_convention), 0.0)
-    if np.any(Phi > 0.5 * math.pi):
-        i = int(np.argmax(Phi))
-        raise ValueError(f"reduced_frequency = {k[i]:g} with aspect_ratio = {AR[i]:g} gives a flapping amplitude of "
-                         f"{math.degrees(Phi[i]):.1f} deg; eq. 13 allows at most 90 deg")
+    check_flap_amplitude(k, AR, Phi, k_convention)
 
 
 def size_design(mass, aspect_ratio=4.0, reduced_frequency=0.2, mach_max=0.1, atmosphere="mars-paper",
@@ -96,7 +91,7 @@ def size_design(mass, aspect_ratio=4.0, reduced_frequency=0.2, mach_max=0.1, atm
     altitude = 0.0 if altitude is None else altitude
     mass, aspect_ratio, reduced_frequency, mach_max, altitude = np.broadcast_arrays(
         *(np.atleast_1d(np.asarray(v, dtype=float)) for v in (mass, aspect_ratio, reduced_frequency, mach_max, altitude)))
-    check_amplitude(aspect_ratio, reduced_frequency, k_convention)    # the ranges: where each value enters the model
+    # the ranges and the 90-deg amplitude of eq. 13: checked where each value enters the model
     from ..physics.inertial_power import check_inertia
     check_inertia(inertia)
     local_mach_limit = check_local_mach_limit(local_mach_limit)

@@ -150,6 +150,23 @@ def flap_amplitude(k, aspect_ratio, convention="paper", r2=R2_HAT):
     raise ValueError(f"k convention {convention!r} is unknown; allowed: 'paper', 'consistent'")
 
 
+#: the largest flapping amplitude Phi of eq. 13 (rad): a half stroke of 90 deg (a stroke of more than
+#: 180 deg is not a flapping wing)
+PHI_MAX = 0.5 * np.pi
+
+
+def check_flap_amplitude(k, aspect_ratio, Phi, convention="paper", r2=R2_HAT, error=ValueError):
+    """Raise ``error`` at the first node where the amplitude ``Phi`` of eq. 13 exceeds :data:`PHI_MAX`,
+    naming k, AR, Phi and the least k AR the form ``convention`` of eq. 13 allows."""
+    bad = np.real(np.atleast_1d(Phi)) > PHI_MAX
+    if np.any(bad):
+        i = int(np.flatnonzero(bad)[0])
+        k, AR, Phi = (np.real(np.broadcast_to(np.atleast_1d(v), bad.shape))[i] for v in (k, aspect_ratio, Phi))
+        least = 1.0 / (2.0 * PHI_MAX * (r2 if convention == "consistent" else 1.0))
+        raise error(f"reduced_frequency = {k:g} with aspect_ratio = {AR:g} gives a flapping amplitude Phi = "
+                    f"{np.degrees(Phi):.1f} deg (node {i}); eq. 13 allows at most 90 deg (k AR >= {least:.3f})")
+
+
 def k_convention_factor(from_convention, to_convention, r2=R2_HAT):
     """Factor F with k_to = F k_from for the same flapping amplitude (same motion) under two forms of
     eq. 13: Phi = 1/(2 k AR) ('paper') and Phi = 1/(2 k AR r2) ('consistent').  Equating the two
