@@ -183,6 +183,19 @@ VARIABLES = {v.name: v for v in (
     _v("battery_mass", "kg", "battery mass m_b = mu m"),
     _v("local_mach_max", None, "cycle-maximum Mach number of any wing point, flap and pitch velocity together",
        key="local_mach_max"),
+    # ---- Navier-Stokes verification (section 2.3, Fig. 6) -------------------------------------------
+    _v("CL_NS", None, "NS mean lift coefficient <L>/(0.5 rho U_ref^2 S), periods 2..n"),
+    _v("L_NS", "N", "NS mean lift of one wing"),
+    _v("lift_to_weight_NS", None, "NS lift-to-weight ratio 2<L>_NS/(m g)"),
+    _v("CP_aero_flap_NS", None, "NS aerodynamic flap power coefficient <max(-M_phi dphi/dt,0)>/(0.5 rho U_ref^3 S), "
+                                "one wing"),
+    _v("CP_aero_pitch_NS", None, "NS aerodynamic pitch power coefficient <max(-M_alpha dalpha/dt,0)>/"
+                                 "(0.5 rho U_ref^3 S), one wing"),
+    _v("CP_aero_NS", None, "sum of the positive flap and pitch power coefficients (eq. 18)"),
+    _v("P_aero_NS", "W", "NS mean positive aerodynamic power of one wing (eq. 16-18)"),
+    _v("cycle_change_CL_NS", None, "relative change of the period-mean CL from the last period but one to the last "
+                                   "(convergence measure)"),
+    _v("CL_diff_pct", None, "(CL_NS - CL)/CL_NS x 100, the paper's eq. 7"),
 )}
 
 

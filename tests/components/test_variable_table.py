@@ -23,21 +23,21 @@ MODELS = [
     ("marsflap.groups.hover_vehicle:HoverVehicle", {"aero_power_source": "input"}),
     ("marsflap.groups.mission_sizing:MissionSizing", {}),
     ("marsflap.groups.mission_sizing:MissionSizing", {"wing_mass_model": "areal", "pitch_actuated": False}),
+    ("marsflap.components.navier_stokes_verification:NavierStokesVerification", {"domain_check": None}),
 ]
 
 #: component classes not in the models above, with the reason
-NOT_CHECKED = {
-    "NavierStokesVerification": "components/navier_stokes_verification.py is being rewritten onto the NS "
-                                "batch runner (issue 21 item 1); its mass default (1 kg) and descriptions "
-                                "follow the table once that lands",
-}
+NOT_CHECKED = {}
 
 
 def _setup(path, options):
     module, name = path.split(":")
     cls = getattr(import_module(module), name)
     prob = om.Problem(reports=False)
-    prob.model.add_subsystem("m", cls(num_nodes=2, domain_check="ignore", **options), promotes=["*"])
+    options = {"domain_check": "ignore", **options}
+    if options["domain_check"] is None:             # a component without the option
+        del options["domain_check"]
+    prob.model.add_subsystem("m", cls(num_nodes=2, **options), promotes=["*"])
     prob.setup()
     return prob
 
@@ -76,6 +76,17 @@ def test_the_models_cover_every_component_class(declared):
                     and issubclass(c, (om.ExplicitComponent, om.ImplicitComponent)) and not name.endswith("Base")}
     assert classes - seen - set(NOT_CHECKED) == set()
     assert set(NOT_CHECKED) <= classes
+
+
+def test_navier_stokes_verification_inputs_are_the_tables():
+    """Its inputs were declared on their own (mass default 1 kg, the table's is 10 g): now from the table,
+    defaults included, like its outputs."""
+    prob = _setup("marsflap.components.navier_stokes_verification:NavierStokesVerification", {"domain_check": None})
+    meta = prob.model.m.get_io_metadata(metadata_keys=["units", "desc", "val"], return_rel_names=True)
+    assert set(meta) <= set(VARIABLES) and len(meta) == 19
+    np.testing.assert_array_equal(meta["mass"]["val"], np.full(2, VARIABLES["mass"].default))
+    for name, m in meta.items():
+        assert m["units"] == VARIABLES[name].units and _matches(m["desc"], VARIABLES[name].desc), name
 
 
 def test_the_description_check_sees_a_wrong_one():

@@ -41,6 +41,11 @@ from marsflap.cfd.openfoam_env import openfoam_available
 from marsflap.cfd.runner import check_wall_time_limit
 from marsflap.cfd.signals import _Signalled, signals_raise
 from marsflap.cfd.status import CaseInterruptedError, read_status
+from marsflap.variables import add_input, add_output
+
+#: the outputs (the variable table's ``*_NS`` rows and CL_diff_pct)
+NS_OUTPUTS = ("CL_NS", "L_NS", "lift_to_weight_NS", "CP_aero_flap_NS", "CP_aero_pitch_NS", "CP_aero_NS",
+              "P_aero_NS", "cycle_change_CL_NS", "CL_diff_pct")
 
 
 def _check_wall_time_limit(name, value):
@@ -93,39 +98,12 @@ class NavierStokesVerification(om.ExternalCodeComp):
 
     def setup(self):
         n = self.options["num_nodes"]
-        self.add_input("c", val=np.ones(n), units="m", desc="mean chord (eq. 10)")
-        self.add_input("R", val=np.ones(n), units="m", desc="span of one wing (eq. 11)")
-        self.add_input("f", val=np.ones(n), units="Hz", desc="flapping frequency (eq. 14)")
-        self.add_input("Phi", val=np.ones(n), units="rad", desc="flapping amplitude (eq. 13)")
-        self.add_input("rho", val=np.ones(n), units="kg/m**3", desc="atmospheric density")
-        self.add_input("mu", val=np.ones(n), units="Pa*s", desc="dynamic viscosity")
-        self.add_input("U_ref", val=np.ones(n), units="m/s",
-                       desc="reference speed the coefficients are normalised on (eq. 9)")
-        self.add_input("mass", val=np.ones(n), units="kg", desc="vehicle mass")
-        self.add_input("g", val=np.ones(n), units="m/s**2", desc="gravitational acceleration")
-        self.add_input("CL", val=np.ones(n), units=None,
-                       desc="mean lift coefficient the sizing used (surrogate), for eq. 7")
-
-        self.add_output("CL_NS", val=np.zeros(n), units=None,
-                        desc="NS mean lift coefficient <L>/(0.5 rho U_ref^2 S), periods 2..n")
-        self.add_output("L_NS", val=np.zeros(n), units="N", desc="NS mean lift of one wing")
-        self.add_output("lift_to_weight_NS", val=np.zeros(n), units=None,
-                        desc="NS lift-to-weight ratio 2<L>_NS/(m g)")
-        self.add_output("CP_aero_flap_NS", val=np.zeros(n), units=None,
-                        desc="NS aerodynamic flap power coefficient <max(-M_phi dphi/dt,0)>/"
-                             "(0.5 rho U_ref^3 S), one wing")
-        self.add_output("CP_aero_pitch_NS", val=np.zeros(n), units=None,
-                        desc="NS aerodynamic pitch power coefficient <max(-M_alpha dalpha/dt,0)>/"
-                             "(0.5 rho U_ref^3 S), one wing")
-        self.add_output("CP_aero_NS", val=np.zeros(n), units=None,
-                        desc="sum of the positive flap and pitch power coefficients (eq. 18)")
-        self.add_output("P_aero_NS", val=np.zeros(n), units="W",
-                        desc="NS mean positive aerodynamic power of one wing (eq. 16-18)")
-        self.add_output("cycle_change_CL_NS", val=np.zeros(n), units=None,
-                        desc="relative change of the period-mean CL from the last period but one "
-                             "to the last (convergence measure)")
-        self.add_output("CL_diff_pct", val=np.zeros(n), units=None,
-                        desc="(CL_NS - CL)/CL_NS x 100, the paper's eq. 7")
+        for name in ("c", "R", "f", "Phi", "rho", "mu", "U_ref", "g"):
+            add_input(self, name, n, 1.0)
+        add_input(self, "mass", n)
+        add_input(self, "CL", n, 1.0, desc_suffix="the sizing's (surrogate), for eq. 7")
+        for name in NS_OUTPUTS:
+            add_output(self, name, n, 0.0)
 
     def _settings(self):
         o = self.options
