@@ -9,9 +9,9 @@ record per case in ``records_dir`` (:mod:`.records`) and is resumable:
   directory name, i.e. the same design and settings (``match='case_dir'``), is read back, not rerun
   (also when its case directory is gone: another machine, a clean clone); a failed one is rerun only
   with ``retry_failed``;
-* every other case is written (:func:`marsflap.cfd.case.write_case`) and run
-  (:func:`marsflap.cfd.runner.run_case`, which itself reads a finished case directory back),
-  ``extras(case_dir)`` (a module-level function, for Dask and MPI) adds results of its own
+* every other case goes through the one write-then-run step,
+  :func:`marsflap.cfd.write_and_run.case_task` (written, a finished case directory read back, else
+  run), ``extras(case_dir)`` (a module-level function, for Dask and MPI) adds results of its own
   (kept in the record's ``extra``), non-finite values are left out (a record is strict JSON: a
   case without a vehicle weight has no lift-to-weight); a failed case is recorded with its error
   and the batch goes on;
@@ -38,10 +38,10 @@ from __future__ import annotations
 
 import dataclasses
 import datetime
-import math
-import os
 import time
 from pathlib import Path
+
+from marsflap.cfd.write_and_run import case_task as ns_case_task
 
 from . import records as rec_mod
 
@@ -63,35 +63,6 @@ class Case:
         """The case directory under ``cases_dir`` (named from the design and the settings)."""
         st = self.settings if self.settings is not None else settings
         return Path(cases_dir) / self.design.case_name(st.identity())
-
-
-def _finite(results):
-    """The results without non-finite numbers (a record is strict JSON)."""
-    return {k: v for k, v in results.items()
-            if k != "log" and not (isinstance(v, float) and not math.isfinite(v))}
-
-
-def ns_case_task(design_dict, settings_dict, case_dir, n_procs=1, wall_time_limit=3600.0, extras=None):
-    """Write and run one case (on whatever process the executor picks); never raises for a failed
-    case.  Returns {results (None when it failed), error, solver_version, start, end, worker_pid}."""
-    from marsflap.cfd.case import write_case
-    from marsflap.cfd.settings import RunSettings
-    from marsflap.cfd.design import FlappingDesign
-    from marsflap.cfd.runner import run_case
-    out = {"results": None, "error": None, "solver_version": "", "start": time.time(),
-           "worker_pid": os.getpid()}
-    try:
-        write_case(FlappingDesign.from_dict(design_dict), case_dir, RunSettings(**settings_dict),
-                   n_procs=n_procs)
-        res = run_case(case_dir, n_procs=n_procs, wall_time_limit=wall_time_limit)
-        if extras is not None:
-            res = {**res, **extras(case_dir)}
-        out["results"] = _finite(res)
-        out["solver_version"] = rec_mod.solver_version(case_dir)
-    except Exception as exc:      # recorded, not raised: the batch goes on
-        out["error"] = f"{type(exc).__name__}: {exc}"
-    out["end"] = time.time()
-    return out
 
 
 class SerialExecutor:

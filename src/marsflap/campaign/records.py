@@ -38,11 +38,11 @@ from __future__ import annotations
 import json
 import math
 import os
-import re
 import time
 from pathlib import Path
 
 from marsflap.cfd.design import design_from_sized_dict
+from marsflap.cfd.reader import solver_version
 
 SCHEMA_VERSION = 2
 STATUSES = ("done", "failed", "not_run")
@@ -92,20 +92,6 @@ class RecordError(ValueError):
 
 def _now():
     return time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
-
-
-def solver_version(case_dir):
-    """OpenFOAM version from the pimpleFoam log header (e.g. 'v1912 (patch 200626)'), or ''."""
-    try:
-        with open(Path(case_dir) / "log.pimpleFoam", errors="replace") as fh:
-            head = fh.read(4000)
-    except OSError:
-        return ""
-    m = re.search(r"^Build\s*:\s*OPENFOAM=(\d+)(?:\s+patch=(\d+))?", head, re.M)
-    if m:
-        return f"v{m.group(1)}" + (f" (patch {m.group(2)})" if m.group(2) else "")
-    m = re.search(r"Version:\s*([\w.]+)", head)
-    return m.group(1) if m else ""
 
 
 def make_record(case_id, design, settings, case_dir, results=None, error=None, status=None,

@@ -226,3 +226,17 @@ def load_histories(case_dir):
     design = FlappingDesign.from_dict(meta["design"])
     t, F, M = read_force_history(case_dir)
     return histories(design, t, F, M)
+
+
+def solver_version(case_dir):
+    """OpenFOAM version from the pimpleFoam log header (e.g. 'v1912 (patch 200626)'), or ''."""
+    try:
+        with open(Path(case_dir) / "log.pimpleFoam", errors="replace") as fh:
+            head = fh.read(4000)
+    except OSError:
+        return ""
+    m = re.search(r"^Build\s*:\s*OPENFOAM=(\d+)(?:\s+patch=(\d+))?", head, re.M)
+    if m:
+        return f"v{m.group(1)}" + (f" (patch {m.group(2)})" if m.group(2) else "")
+    m = re.search(r"Version:\s*([\w.]+)", head)
+    return m.group(1) if m else ""

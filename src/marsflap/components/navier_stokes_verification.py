@@ -1,11 +1,12 @@
 """NavierStokesVerification: the 3D Navier-Stokes check of a sized design (Pohly et al. 2021,
 section 2.3 and Fig. 6), OpenFOAM wrapped as an OpenMDAO ExternalCodeComp.
 
-For every node the component writes one OpenFOAM case (``marsflap.cfd.case``), in a directory
-named from the design and the numerical settings (so designs of a DOE never share a case), runs
-``python -m marsflap.cfd run CASE_DIR`` (the same command as ``marsflap ns run``) and reads back
-the results file, which the runner writes only for a finished, checked run.  A case already
-finished is read back, not rerun.  A failed case (design outside what the mesh generator supports,
+For every node the component writes one OpenFOAM case, in a directory named from the design and
+the numerical settings (so designs of a DOE never share a case), runs ``python -m marsflap.cfd run
+CASE_DIR`` (the same command as ``marsflap ns run``) as its external code and reads back the
+results file, which the runner writes only for a finished, checked run; a case already finished is
+read back, not rerun.  Writing, reading back and running are the one write-then-run step of every NS
+study, :func:`marsflap.cfd.write_and_run.write_and_run` (the NS batch runner's too).  A failed case (design outside what the mesh generator supports,
 OpenFOAM missing, solver crash or divergence, timeout) raises ``om.AnalysisError`` naming the cause,
 the case directory and the log (``fail_hard`` is False), so that a DOE records it and goes on.
 
@@ -25,6 +26,7 @@ import os
 import signal
 import subprocess
 import sys
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -32,15 +34,15 @@ import openmdao.api as om
 from openmdao.utils.om_warnings import issue_warning
 
 from marsflap.physics import waveforms
-from marsflap.cfd.case import write_case
 from marsflap.cfd.locks import CaseBusyError
 from marsflap.cfd.settings import LEVELS, RunSettings
 from marsflap.cfd.design import design_from_sizing
-from marsflap.cfd.integrity import RESULTS_FILE, check_results, finished_results
-from marsflap.cfd.openfoam_env import openfoam_available
+from marsflap.cfd.integrity import RESULTS_FILE, finished_results
+from marsflap.cfd.openfoam_env import OpenFOAMNotFoundError
 from marsflap.cfd.runner import check_wall_time_limit
 from marsflap.cfd.signals import _Signalled, signals_raise
 from marsflap.cfd.status import CaseInterruptedError, read_status
+from marsflap.cfd.write_and_run import write_and_run
 from marsflap.variables import add_input, add_output
 
 #: the outputs (the variable table's ``*_NS`` rows and CL_diff_pct)
@@ -138,21 +140,9 @@ class NavierStokesVerification(om.ExternalCodeComp):
                                        f"must be positive and finite (lift_to_weight_NS)")
             case = self.case_dir(inputs, i)
             try:
-                write_case(design, case, st, n_procs=o["n_procs"])
-            except (ValueError, FileExistsError, CaseBusyError) as exc:
+                res = write_and_run(design, case, st, n_procs=o["n_procs"], run=partial(self._run_case, i=i))
+            except (ValueError, FileExistsError, CaseBusyError, OpenFOAMNotFoundError) as exc:
                 raise om.AnalysisError(f"{self.pathname}: node {i}: {exc}") from None
-            state, res, checked = check_results(case)
-            if res is None:
-                ok, why = openfoam_available()
-                if not ok:
-                    stale = f" (and its results are stale: {checked})" if state == "stale" else ""
-                    raise om.AnalysisError(f"{self.pathname}: node {i}: cannot run case {case}: "
-                                           f"{why}{stale}")
-                self._run_case(case, i)
-                res = finished_results(case)
-                if res is None:
-                    raise om.AnalysisError(f"{self.pathname}: node {i}: case {case} finished "
-                                           f"without a valid results file")
             if res.get("results_check") == "unverified-legacy":
                 issue_warning(f"node {i}: the results of case {case} were written before "
                               f"marsflap stored hashes and its force history is gone: they "
@@ -218,3 +208,8 @@ class NavierStokesVerification(om.ExternalCodeComp):
             raise om.AnalysisError(f"{self.pathname}: node {i}: Navier-Stokes case failed "
                                    f"({status.get('cause', 'see log')}): {cause} "
                                    f"[case {case}, log {status.get('log') or self.stderr}]") from None
+        res = finished_results(case)
+        if res is None:
+            raise om.AnalysisError(f"{self.pathname}: node {i}: case {case} finished without a valid "
+                                   f"results file")
+        return res
