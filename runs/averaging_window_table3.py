@@ -1,7 +1,6 @@
 """Table 3 under the two averaging windows of the NS <CL> (periods 2..n against the paper's first
 two periods): the table of :mod:`marsflap.explore.averaging_windows`, which says what it holds.
 
-Usage: python runs/averaging_window_table3.py [--out runs/results/averaging_window] [--reduced]
 Writes table3_windows.csv and table3_windows.md under OUT.
 """
 

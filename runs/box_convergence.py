@@ -19,16 +19,13 @@ mass picks Re; <CL> over period 2 of 2, maxCo 1).
 point under DIR/cases (the ``resolution`` field of the schema-2 record, issue 13 item 3: "the GCI, where
 a case was run at more than one level"); the box corners and centre are grid points, so the v2 database
 records there carry their grid convergence (``--commit`` commits the rewritten records).
-
-Usage: python runs/box_convergence.py [--attach-to runs/results/ns_database_v2] [--commit]
 """
 
 import sys
 from pathlib import Path
 
-from marsflap.campaign.resolution_report import BOX_QUANTITIES as QUANTITIES
-from marsflap.campaign.resolution_report import GCI_TARGET as TARGET
 from marsflap.campaign.resolution_report import attach_resolution, box_rows, write_box_table
+from marsflap.campaign.study_plots import plot_box_convergence
 
 REPO = Path(__file__).resolve().parents[1]
 STUDIES = REPO / "runs" / "results" / "resolution_study"
@@ -36,38 +33,6 @@ STUDIES = REPO / "runs" / "results" / "resolution_study"
 
 def attach(rows, records_dir, root=STUDIES):
     return attach_resolution(rows, records_dir, root, REPO)
-
-
-def _plot(rows, root):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, 3, figsize=(14, 4.2), sharey=True)
-    studies = sorted({r["study"] for r in rows})
-    colours = {s: plt.cm.tab10(i % 10) for i, s in enumerate(studies)}
-    for ax, (q, label) in zip(axes, QUANTITIES.items()):
-        for s in studies:
-            pts = [r for r in rows if r["study"] == s and r["quantity"] == q and r["cell_steps"]]
-            if not pts:
-                continue
-            x = [r["cell_steps"] for r in pts]
-            y = [100 * r["GCI_fine"] for r in pts]
-            ax.plot(x, y, "-", color=colours[s], lw=1, label=s)
-            for xi, yi, r in zip(x, y, pts):
-                ax.plot(xi, yi, "o", color=colours[s],
-                        mfc=colours[s] if r["converges"] == "monotone" else "none")
-        ax.axhline(100 * TARGET, color="k", ls="--", lw=0.8)
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlabel("cost of the finest level of the triple (cells x time steps)")
-        ax.set_title(f"GCI of {label}")
-        ax.grid(alpha=0.3, which="both")
-    axes[0].set_ylabel("GCI of the finest level [%] (hollow: not monotone)")
-    axes[-1].legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(root / "box_gci.png", dpi=110)
-    plt.close(fig)
 
 
 def main(argv=None, root=STUDIES):
@@ -81,7 +46,7 @@ def main(argv=None, root=STUDIES):
         print(f"no study with three or more mesh levels under {root}")
         return 1
     write_box_table(rows, root)
-    _plot(rows, root)
+    plot_box_convergence(rows, root)
     print((root / "box_gci.md").read_text())
     if a.attach_to:
         written = attach(rows, a.attach_to, root)

@@ -17,8 +17,6 @@ is already done, so a new session simply runs this again:
 One NS job at a time (the studies run one after the other, each on ``--n-procs`` ranks).
 ``--stop-at HH:MM`` (UTC) starts no new study after that time; ``--dry-run`` prints the plan.
 
-Usage: python runs/box_study.py [--passes mesh,edges,extra,time,solver] [--n-procs 2] [--out out/box_study]
-          [--stop-at HH:MM] [--dry-run]
 Then: python runs/box_convergence.py (the GCI table and figure).
 """
 

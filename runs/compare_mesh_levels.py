@@ -8,7 +8,6 @@ medium level 5-7 % low at AR 2 (``runs/results/resolution_study/checks.md``).  T
 eq. 7 form of Pohly et al. (2021) with the finer level as the reference: (fine - coarse)/fine x 100.
 Only cases finished in both sets are compared, so a partial rerun gives a partial table.
 
-Usage: python runs/compare_mesh_levels.py [--coarse CSV] [--fine CSV] [--out DIR]
 Writes compare_mesh_levels.csv, compare_mesh_levels.md and summary.json under OUT
 (default runs/results/compare_mesh_levels/).
 """

@@ -8,8 +8,6 @@ Each side has its power model (``--from-power-model``, default 'upper-bound', th
 data alone move; 'eq16-18' takes the aerodynamic moments from the model's phase networks) and battery
 fraction 0.5.  The table gives each design's values under ``--from`` and the relative change.
 
-Usage: python runs/design_moves.py --to MODEL [--from navier-stokes] [--from-power-model upper-bound]
-          [--to-power-model eq16-18] [--out runs/results/design_moves]
 Writes design_moves.csv and design_moves.md to OUT.
 """
 

@@ -2,8 +2,6 @@
 designs beside a bumblebee and a hummingbird): the tables of :mod:`marsflap.explore.design_space`,
 which says what they hold and where the animals' data come from.
 
-Usage: python runs/design_space_table.py [--out out/design_space_table] [--battery-fraction 0.5]
-                                         [--reduced]
 Writes design_space.csv, design_space.md, table4.csv and table4.md under OUT.
 """
 

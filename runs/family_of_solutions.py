@@ -7,7 +7,6 @@ recorded with SqliteRecorder, read back with CaseReader; a failed case is record
 on) and as one vectorised problem (num_nodes = all designs).  The script checks that both give the
 same numbers and says which was faster.
 
-Usage: python runs/family_of_solutions.py [--out out/family_of_solutions] [--n-mass 30] [--reduced]
 Writes cases.sqlite, family.csv, summary.json and fig5_family.png under OUT.
 """
 
@@ -17,10 +16,10 @@ import sys
 
 os.environ.setdefault("OPENMDAO_REPORTS", "0")
 
-import numpy as np  # noqa: E402
-
-from marsflap.explore.family import FAMILY_CSV_ORDER, PHI_LIMIT_DEG, RE_LIMIT, family_study  # noqa: E402
+from marsflap.explore.design_plots import plot_family  # noqa: E402
+from marsflap.explore.family import FAMILY_CSV_ORDER, RE_LIMIT, family_study  # noqa: E402
 from marsflap.campaign.run_outputs import output_dir, write_csv, write_json  # noqa: E402
+
 
 def parse_args(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -34,42 +33,6 @@ def parse_args(argv=None):
     if a.n_mass < 2:
         p.error(f"--n-mass = {a.n_mass} must be at least 2")
     return a
-
-
-def plot_family(fam, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(2, 2, figsize=(10, 8), sharex=True)
-    panels = [("R", "R [m]", None), ("Re", "Re [-]", RE_LIMIT), ("f", "f [Hz]", None),
-              ("Phi", r"$\Phi$ [deg]", PHI_LIMIT_DEG)]
-    colours = {2.0: "tab:blue", 4.0: "tab:orange", 6.0: "tab:green"}
-    styles = {0.2: "-", 0.6: "--"}
-    ok = fam["success"]
-    for ax, (key, label, limit) in zip(axes.ravel(), panels):
-        for ar in np.unique(fam["aspect_ratio"]):
-            for k in np.unique(fam["reduced_frequency"]):
-                sel = ok & (fam["aspect_ratio"] == ar) & (fam["reduced_frequency"] == k)
-                order = np.argsort(fam["mass"][sel])
-                ax.plot(fam["mass"][sel][order] * 1e3, fam[key][sel][order], styles.get(k, ":"),
-                        color=colours.get(ar, "k"), label=f"AR {ar:g}, k {k:g}")
-        if limit is not None:
-            ax.axhline(limit, color="k", lw=1.0, ls=":")
-            ax.text(1.05, limit, f" {key} = {limit:g}", va="bottom", fontsize=8)
-        ax.set_xscale("log")
-        if key != "Phi":
-            ax.set_yscale("log")
-        ax.set_ylabel(label)
-        ax.grid(True, which="both", alpha=0.3)
-    for ax in axes[1]:
-        ax.set_xlabel("vehicle mass m [g]")
-    axes[0, 0].legend(fontsize=7)
-    if (~ok).any():
-        fig.text(0.5, 0.005, f"{int((~ok).sum())} failed case(s) omitted (see family.csv)", ha="center")
-    fig.suptitle("Family of Mars hover solutions (cf. Pohly et al. 2021, Fig. 5)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
 
 
 def main(argv=None):

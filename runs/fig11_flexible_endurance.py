@@ -8,7 +8,6 @@ power, a resonant root spring the inertial flap power; section 3.4), so its powe
 power alone, here from the default's phase-resolved moments (navier-stokes-v2, eq. 16-18 per axis).  The paper's headline for these
 cases: payloads approaching 1 kg (mu = 0) and flight times of the order of 100 min (mu = 1).
 
-Usage: python runs/fig11_flexible_endurance.py [--out out/fig11_flexible_endurance] [--quick] [--docs]
 Writes fig11_flexible_endurance.png, fig11_specific_power.csv and fig11_flight_time_payload.csv to OUT.
 """
 
@@ -17,45 +16,15 @@ from pathlib import Path
 
 os.environ.setdefault("OPENMDAO_REPORTS", "0")
 
-import matplotlib  # noqa: E402
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from marsflap.campaign.run_outputs import figure_script_args, save_figure  # noqa: E402
+from marsflap.campaign.run_outputs import figure_script_args  # noqa: E402
+from marsflap.explore.design_plots import plot_fig11  # noqa: E402
 from marsflap.explore.paper_figures import fig11_flexible_endurance, write_table  # noqa: E402
-from marsflap.surrogate.registry import model_label  # noqa: E402
 
 NAME = "fig11_flexible_endurance"
 DOCS = Path(__file__).resolve().parents[1] / "docs" / "figures"
 BASELINE_MASSES_KG = (1e-3, 1e-2, 1e-1, 1.0)
-
-
-def plot(path, a, b, AR=2.0, k=0.2, docs_dir=None):
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4.3))
-    ax1.loglog(a["mass_kg"], a["P_specific_rigid_W_per_kg"], "k-o", ms=3, label="rigid")
-    ax1.loglog(a["mass_kg"], a["P_specific_flexible_W_per_kg"], "C2-s", ms=3, label="idealised flexible")
-    ax1.set_xlabel("vehicle mass (kg)")
-    ax1.set_ylabel(r"$\langle P^*\rangle$ (W/kg)")
-    ax1.set_title(f"(a) specific power, AR = {AR:g}, k = {k:g}", fontsize=9)
-    ax1.grid(True, which="both", lw=0.3)
-    ax1.legend(fontsize=8)
-    for j, m in enumerate(sorted(set(b["mass_kg"]))):
-        sel = b["mass_kg"] == m
-        ax2.plot(b["flight_time_flexible_min"][sel], b["payload_kg"][sel], f"C{j}-", marker=".",
-                 label=f"{m * 1e3:g} g, flexible")
-        ax2.plot(b["flight_time_rigid_min"][sel], b["payload_kg"][sel], f"C{j}--", lw=0.8,
-                 label=f"{m * 1e3:g} g, rigid")
-    ax2.set_yscale("log")
-    ax2.set_xlabel("flight time (min), eq. 21, S_b = 500 kJ/kg, eps = 1")
-    ax2.set_ylabel("payload (kg)")
-    ax2.set_title(r"(b) payload vs flight time, $\mu = m_b/m$ from 0 to 1", fontsize=9)
-    ax2.grid(True, which="both", lw=0.3)
-    ax2.legend(fontsize=6, ncol=2)
-    fig.suptitle("Fig. 11 (eq. 16-18; aerodynamic power from the phase-resolved moments of "
-                 f"{model_label('default', 'CL')})", fontsize=9)
-    return save_figure(fig, path, docs_dir)
 
 
 def main(argv=None):
@@ -68,7 +37,7 @@ def main(argv=None):
     write_table(out / "fig11_specific_power.csv", a)
     write_table(out / "fig11_flight_time_payload.csv", b)
     png = out / f"{NAME}.png"
-    plot(png, a, b, docs_dir=DOCS if args.docs else None)
+    plot_fig11(png, a, b, docs_dir=DOCS if args.docs else None)
     for m in sorted(set(b["mass_kg"])):
         sel = b["mass_kg"] == m
         t = b["flight_time_flexible_min"][sel]

@@ -9,9 +9,6 @@ design with phase-binned histories exists under ``--records`` (the v2 Table 3 ru
 gives <CL> of both and the rms difference of the histories (bin means of the series against the NS
 bins) over the amplitude of the NS history.
 
-Usage: python runs/fig7a_lift_histories.py [--phase-surrogate default] [--records DIR]
-          [--mesh-correction runs/results/mesh_correction/correction.json]
-          [--out out/fig7a_lift_histories] [--docs]
 Writes fig7a_lift_histories.png, .csv and .md to OUT (and the PNG to docs/figures with --docs).
 """
 
@@ -22,35 +19,12 @@ from pathlib import Path
 
 os.environ.setdefault("OPENMDAO_REPORTS", "0")
 
-import matplotlib  # noqa: E402
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-from marsflap.campaign.lift_histories import ASPECT_RATIO, K, histories, write_tables  # noqa: E402
-from marsflap.campaign.run_outputs import save_figure  # noqa: E402
+from marsflap.campaign.lift_histories import histories, write_tables  # noqa: E402
+from marsflap.campaign.study_plots import plot_lift_histories as plot  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 RECORDS = HERE / "results" / "fig6_ns_v2" / "cases"
 DOCS = HERE.parent / "docs" / "figures"
-
-
-def plot(rows, label, path, docs_dir=None, ns_label="medium mesh"):
-    fig, ax = plt.subplots(figsize=(8, 4.5))
-    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    for row, col in zip(rows, colours):
-        ax.plot(row["tau"], row["CL_surrogate"], color=col, label=f"{row['mass_g']:g} g, surrogate")
-        if row["ns"] is not None:
-            ax.plot(row["ns"]["phase"], row["ns"]["CL"], "o", ms=3, color=col,
-                    label=f"{row['mass_g']:g} g, NS ({ns_label})")
-    ax.set_xlabel("t / T")
-    ax.set_ylabel("C_L (one wing, on 0.5 rho U_ref^2 S)")
-    pending = [f"{r['mass_g']:g} g" for r in rows if r["ns"] is None]
-    ax.set_title(f"C_L over a cycle, AR {ASPECT_RATIO:g}, k {K:g}\nsurrogate: {label}"
-                 + (f"\nNS pending for {', '.join(pending)}" if pending else ""), fontsize=8)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, ncol=2)
-    save_figure(fig, path, docs_dir)
 
 
 def main(argv=None):

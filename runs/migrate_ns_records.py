@@ -7,8 +7,6 @@ runs/results/fig6_ns/cases/ and runs/results/resolution_study/**/cases/.  Record
 schema 2 are left as they are, so the script can be rerun after new legacy records land.  After
 migrating a training-set directory it rebuilds its data set and checks that the CSV is unchanged
 byte for byte (it exits non-zero, keeping the old CSV, if not).
-
-Usage: python runs/migrate_ns_records.py [--check] [DIR ...]   (--check: report, write nothing)
 """
 
 import argparse

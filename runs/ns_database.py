@@ -8,10 +8,6 @@ the batch goes on (``--retry-failed`` tries them again).  After every case the p
 data set (``navier_stokes.csv/.json``) in the results directory are rewritten and, with
 ``--commit``, that directory alone is committed to git.
 
-Usage:
-  python runs/ns_database.py [--level medium] [--n-periods 4] [--n-procs 2] [--limit N]
-      [--order interleaved|grid] [--commit] [--stop-at HH:MM (UTC)] [--retry-failed]
-      [--results runs/results/ns_database] [--cases out/ns_database/cases]
 The level defaults to the one the resolution study chose (runs/results/resolution_study/).
 """
 
@@ -23,20 +19,15 @@ from pathlib import Path
 
 os.environ.setdefault("OPENMDAO_REPORTS", "0")
 
-from _common import git_commit  # noqa: E402
+from _common import chosen_level, commit_or_warn, git_commit  # noqa: E402,F401 (git_commit: tests)
 from marsflap.campaign.batch import parse_stop_at  # noqa: E402
-from marsflap.cfd.settings import LEVELS, recorded_level  # noqa: E402
+from marsflap.cfd.settings import LEVELS  # noqa: E402
 from marsflap.campaign.database import run_ns_database  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 RESULTS = HERE / "results" / "ns_database"
 CASES = ROOT / "out" / "ns_database" / "cases"
-
-
-def chosen_level():
-    """The mesh level the resolution study chose (runs/results/resolution_study/)."""
-    return recorded_level(HERE / "results" / "resolution_study" / "summary.json")
 
 
 def parse_args(argv=None):
@@ -79,12 +70,8 @@ def main(argv=None):
                + (f", CL {rec['means']['periods-2-n']['CL']:.4f}, {rec['cost']['wall_s']:.0f} s"
                   if rec["status"] == "done" else "") + ")")
         print(msg, flush=True)
-        if a.commit:
-            try:
-                git_commit([results], msg, cwd=ROOT)
-            except (RuntimeError, OSError) as exc:    # a failed commit must not stop the batch
-                print(f"WARNING: {exc}; the case stays in {results} and the next commit takes it",
-                      flush=True)
+        if a.commit:                 # a failed commit must not stop the batch: a warning
+            commit_or_warn([results], msg, ROOT)
 
     summary = run_ns_database(results, a.cases, level=level, n_periods=a.n_periods,
                               n_procs=a.n_procs, limit=a.limit, order=a.order,

@@ -9,13 +9,10 @@ On one machine the script starts a Dask LocalCluster of --n-workers processes, e
 --n-procs MPI ranks.  On a cluster, start a Dask scheduler and workers that share the case folder
 (or use dask-jobqueue) and pass --scheduler tcp://HOST:8786 (docs/scale_out.md).
 
-Usage: python runs/ns_doe.py [--cases masses|table3] [--level medium] [--periods 4] [--n-workers 2]
-          [--n-procs 1] [--scheduler ADDRESS] [--out out/ns_doe] [--reduced]
 Writes results.csv, summary.json and lift_to_weight.png under OUT, the cases under OUT/cases.
 """
 
 import argparse
-import itertools
 import os
 import sys
 import time
@@ -26,11 +23,11 @@ import numpy as np  # noqa: E402
 
 from marsflap.campaign.batch import Case, max_concurrency, run_batch  # noqa: E402
 from marsflap.campaign.designs import designs_from_cases  # noqa: E402
+from marsflap.campaign.fig6_report import MASSES_KG, case_list as table3_designs  # noqa: E402
 from marsflap.campaign.records import flat_results  # noqa: E402
 from marsflap.campaign.run_outputs import machine_info, output_dir, write_csv, write_json  # noqa: E402
+from marsflap.campaign.study_plots import plot_ns_doe  # noqa: E402
 from marsflap.cfd.settings import LEVELS, RunSettings  # noqa: E402
-
-MASSES_KG = (1e-3, 1e-2, 1e-1, 1.0)
 
 
 def parse_args(argv=None):
@@ -56,30 +53,10 @@ def parse_args(argv=None):
 
 
 def case_list(a):
-    if a.reduced:
-        return [{"mass": m, "aspect_ratio": 4.0, "reduced_frequency": 0.2} for m in (1e-2, 1e-3)]
-    if a.cases == "table3":
-        return [{"mass": m, "aspect_ratio": ar, "reduced_frequency": k}
-                for m, ar, k in itertools.product(MASSES_KG, (2.0, 4.0, 6.0), (0.2, 0.4, 0.6))]
-    return [{"mass": m, "aspect_ratio": 4.0, "reduced_frequency": 0.2} for m in MASSES_KG]
-
-
-def plot(rows, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(6, 4))
-    ax.axhspan(0.9, 1.1, color="tab:green", alpha=0.2, label="+-10 %")
-    ax.axhline(1.0, color="k", lw=0.8)
-    ok = [r for r in rows if r["ok"]]
-    ax.plot([r["mass_g"] for r in ok], [r["lift_to_weight_NS"] for r in ok], "o", label="NS")
-    ax.set_xscale("log")
-    ax.set_xlabel("vehicle mass m [g]")
-    ax.set_ylabel(r"$2\langle L\rangle_{NS}/W$")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    """The cases: two (--reduced), Table 3's 36, or its four masses at AR 4, k 0.2."""
+    designs = table3_designs() if a.cases == "table3" and not a.reduced else [
+        (m, 4.0, 0.2) for m in ((1e-2, 1e-3) if a.reduced else MASSES_KG)]
+    return [{"mass": m, "aspect_ratio": ar, "reduced_frequency": k} for m, ar, k in designs]
 
 
 def main(argv=None):
@@ -113,7 +90,7 @@ def main(argv=None):
         "sum_of_case_wall_s": busy, "mean_concurrency": busy / wall if wall > 0 else 0.0,
         "max_concurrency": max_concurrency([(r["cost"].get("started"), r["cost"].get("ended")) for r in recs]),
         "machine": machine_info()})
-    plot(rows, out / "lift_to_weight.png")
+    plot_ns_doe(rows, out / "lift_to_weight.png")
     print(f"{n_ok}/{len(cases)} NS cases done in {wall:.1f} s "
           f"(sum of case times {busy:.1f} s: {busy / wall:.2f} cases at a time); results under {out}")
     return 0 if n_ok == len(rows) else 1

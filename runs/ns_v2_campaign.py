@@ -20,9 +20,6 @@ Stages, one NS job at a time, each resumable from its committed per-case records
 
 ``runs/results/ns_v2_progress.{md,json}`` is rewritten (and committed) at every stage boundary and at
 the end: cases done / planned per stage, machine hours spent, median case wall time, hours left.
-
-Usage: python runs/ns_v2_campaign.py [--stages tuning,grid,box,table3] [--stop-at HH:MM] [--n-procs 2]
-          [--progress-only]
 """
 
 import argparse
@@ -32,13 +29,12 @@ import time
 import subprocess
 from pathlib import Path
 
+from _common import commit_or_warn
+from marsflap.campaign import campaign_progress as cp
+from marsflap.campaign.batch import parse_stop_at
+from marsflap.surrogate import registry
+
 HERE = Path(__file__).resolve().parent
-
-from _common import git_commit  # noqa: E402
-from marsflap.campaign.batch import parse_stop_at  # noqa: E402
-from marsflap.campaign import campaign_progress as cp  # noqa: E402
-from marsflap.surrogate import registry  # noqa: E402
-
 ROOT = HERE.parent
 RESULTS = HERE / "results"
 STAGES = ("tuning", "grid", "box", "table3")
@@ -64,12 +60,8 @@ def write_progress(rows, commit=False):
     PROGRESS.with_suffix(".md").write_text(cp.progress_markdown(rows, stamp, "runs/ns_v2_campaign.py"))
     PROGRESS.with_suffix(".json").write_text(json.dumps({"updated": stamp, "stages": rows}, indent=1) + "\n")
     if commit:
-        try:
-            git_commit([PROGRESS.with_suffix(".md"), PROGRESS.with_suffix(".json")],
-                       f"NS v2 campaign progress: " + ", ".join(f"{s} {r['done']}/{r['planned']}"
-                                                                for s, r in rows.items()), cwd=ROOT)
-        except (RuntimeError, OSError) as exc:
-            print(f"WARNING: {exc}", flush=True)
+        commit_or_warn([PROGRESS.with_suffix(".md"), PROGRESS.with_suffix(".json")], "NS v2 campaign progress: "
+                       + ", ".join(f"{s} {r['done']}/{r['planned']}" for s, r in rows.items()), ROOT)
 
 
 def stage_argv(stage, args):

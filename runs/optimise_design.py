@@ -13,8 +13,6 @@ time (problem (b) at a sweep of required payloads) over the cloud of grid design
 fractions, and one analytic compute_totals of the flight time w.r.t. (AR, k) against central
 finite differences.
 
-Usage: python runs/optimise_design.py [--mass 1kg] [--payload-fraction 0.3] [--free-mach]
-          [--max-local-mach M] [--inertia paper|rigid-body] [--driver both|SLSQP|IPOPT] [--grid 41] [--pareto-points 9] [--out DIR] [--reduced]
 Writes summary.json, pareto.csv, pareto.png and landscape.png under OUT (default out/optimise_design).
 Exits 1 if an optimum and the grid disagree.
 """
@@ -28,7 +26,7 @@ os.environ.setdefault("OPENMDAO_REPORTS", "0")
 import numpy as np  # noqa: E402
 
 from marsflap.cli_arguments import parse_mass  # noqa: E402
-from marsflap.explore.design_limits import RE_MAX_DEFAULT  # noqa: E402
+from marsflap.explore.design_plots import plot_landscape, plot_pareto  # noqa: E402
 from marsflap.explore.optimisation_study import optimisation_study  # noqa: E402
 from marsflap.campaign.run_outputs import machine_info, output_dir, write_csv, write_json  # noqa: E402
 
@@ -58,53 +56,6 @@ def parse_args(argv=None):
     if a.grid < 3 or a.pareto_points < 2:
         p.error("--grid must be >= 3 and --pareto-points >= 2")
     return a
-
-
-def plot_landscape(grid, optima, best, path, title):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    sel = grid["mach_max"] == best["mach_max"]
-    ar, k = np.unique(grid["aspect_ratio"][sel]), np.unique(grid["reduced_frequency"][sel])
-    P = grid["P_specific_W_per_kg"][sel].reshape(len(ar), len(k)).T
-    Re = grid["Re"][sel].reshape(len(ar), len(k)).T
-    fig, ax = plt.subplots(figsize=(6.5, 5))
-    cs = ax.contourf(ar, k, np.log10(P), levels=20, cmap="viridis")
-    fig.colorbar(cs, label=r"log$_{10}$ <P*> [W/kg]")
-    ax.contour(ar, k, Re, levels=[RE_MAX_DEFAULT], colors="w", linestyles="--")
-    ax.plot([], [], "w--", label="Re = 10 000")
-    ax.plot(best["aspect_ratio"], best["reduced_frequency"], "s", mfc="none", mec="r", ms=12, label="grid best")
-    for name, o in optima.items():
-        ax.plot(o["aspect_ratio"], o["reduced_frequency"], "x" if "SLSQP" in name else "+", ms=10, mew=2,
-                color="w" if "SLSQP" in name else "orange", label=name)
-    ax.set_xlabel("aspect ratio AR")
-    ax.set_ylabel("reduced frequency k")
-    ax.set_title(title, fontsize=9)
-    ax.legend(fontsize=7, loc="upper right")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-
-
-def plot_pareto(cloud_payload, cloud_tf, cloud_nd, front, path, title):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(6.5, 4.5))
-    ax.plot(cloud_tf, cloud_payload * 1e3, ".", color="0.8", ms=2, label="grid designs x battery fractions")
-    ax.plot(cloud_tf[cloud_nd], cloud_payload[cloud_nd] * 1e3, ".", color="tab:blue", ms=4,
-            label="non-dominated grid points")
-    ok = [r for r in front if r["success"]]
-    ax.plot([r["flight_time_min"] for r in ok], [r["payload_kg"] * 1e3 for r in ok], "o-", color="tab:red",
-            label="optimiser: max t_f at required payload")
-    ax.set_xlabel("hover flight time t_f [min]")
-    ax.set_ylabel("payload [g]")
-    ax.set_title(title, fontsize=9)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
 
 
 def main(argv=None):

@@ -14,7 +14,6 @@ For each, with the phase-resolved aerodynamic moments of ``--phase-surrogate``:
 The phase model's fidelity is in the output's title (the quasi-steady one is LOW FIDELITY: its
 histories are a blade-element model's, not NS).
 
-Usage: python runs/power_model_comparison.py [--phase-surrogate quasi-steady] [--out runs/results/power_model]
 Writes comparison_<phase>.csv and .md.
 """
 

@@ -8,10 +8,6 @@ figure and commits (``--commit``, after every case).  Results go to runs/results
 (the Appendix A design), ``<m..g_AR.._k..>/`` or ``AR.._k.._Re../`` (``_edges`` appended with
 ``--refinement edges``) unless ``--results`` says otherwise; every case is recorded in
 ``RESULTS/cases/<study>_<level>_Co.._P...json`` and read back from there (a new clone resumes).
-
-Usage: python runs/resolution_study.py [--out out/resolution_study] [--parts mesh,time,periods,extra]
-          [--mass 0.01 --aspect-ratio 4 --k 0.2] [--levels coarse,medium,baseline] [--results DIR]
-          [--refinement uniform|edges|edges2] [--summarise-only] [--commit]
 """
 
 import argparse
@@ -19,66 +15,15 @@ import json
 import sys
 from pathlib import Path
 
+from _common import mesh_levels
 from marsflap.campaign import records
 from marsflap.campaign import resolution_report as report
 from marsflap.campaign import resolution_study as rs
 from marsflap.campaign.designs import mass_for_reynolds, sized_design
+from marsflap.campaign.study_plots import plot_resolution_study
 from marsflap.cfd.settings import LEVELS, REFINEMENTS
 
 RESULTS = Path(__file__).resolve().parent / "results" / "resolution_study"
-
-
-def _plot(rows, mesh, tsteps, per, results):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from marsflap.cfd.reader import load_histories
-
-    # a mesh-only check (one time step, no periods run) gets the history and mesh panels only
-    tsteps = tsteps if len(tsteps) > 1 else []
-    n_panels = 2 + bool(tsteps) + bool(per)
-    fig, axes = plt.subplots(1, n_panels, figsize=(4.3 * n_panels, 4))
-    ax = list(axes[1:])
-    for r in mesh:
-        try:
-            h = load_histories(r["case"])
-        except (KeyError, OSError, RuntimeError):
-            continue
-        axes[0].plot(h["t_over_T"], h["CL"], lw=0.8, label=f"{r['level']} ({r['cells'] / 1e3:.0f}k)")
-    axes[0].set_ylim(-1, 4)
-    axes[0].set_xlabel("t / T")
-    axes[0].set_ylabel(r"$C_L(t)$")
-    axes[0].set_title("lift history per mesh level (cf. paper Fig. A2)")
-    axes[0].legend(fontsize=7)
-    axes[0].grid(alpha=0.3)
-    if mesh:
-        ax[0].plot([r["cells"] / 1e3 for r in mesh], [r["CL_mean"] for r in mesh], "o-")
-        for r in mesh:
-            ax[0].annotate(r["level"], (r["cells"] / 1e3, r["CL_mean"]), fontsize=8)
-    ax[0].set_xlabel("cells (thousands)")
-    ax[0].set_ylabel(r"$\langle C_L\rangle$ (period 2)")
-    ax[0].set_title("mesh (maxCo 1)")
-    if tsteps:
-        a = ax[1]
-        a.plot([r["steps_per_period"] for r in tsteps], [r["CL_mean"] for r in tsteps], "s-")
-        for r in tsteps:
-            a.annotate(f"Co {r['max_courant']:g}", (r["steps_per_period"], r["CL_mean"]), fontsize=8)
-        a.set_xlabel("time steps per period")
-        a.set_title("time step")
-    if per:
-        a = ax[-1]
-        cl = per[0]["CL_per_period"]
-        a.plot(range(1, len(cl) + 1), cl, "d-")
-        a.set_xlabel("period")
-        a.set_ylabel(r"$\langle C_L\rangle$ of the period")
-        a.set_title("periods")
-    for a in ax:
-        a.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(results / "resolution_study.png", dpi=120)
-    plt.close(fig)
-
 
 
 def main(argv=None):
@@ -108,10 +53,7 @@ def main(argv=None):
             args.mass = mass_for_reynolds(args.Re, args.aspect_ratio, args.k, rs.STUDY_CL)
         except ValueError as exc:
             ap.error(f"--Re: {exc}")
-    levels = None if args.levels is None else args.levels.split(",")
-    for lv in levels or ():
-        if lv not in rs.MESH_LEVELS:
-            ap.error(f"--levels: {lv!r} is not a mesh level; allowed: {', '.join(rs.MESH_LEVELS)}")
+    levels = None if args.levels is None else mesh_levels(ap, args.levels, rs.MESH_LEVELS)
     results = (Path(args.results).resolve() if args.results is not None else
                rs.results_folder(RESULTS, args.mass, args.aspect_ratio, args.k, args.Re, args.refinement))
     out = Path(args.out).resolve()
@@ -124,7 +66,7 @@ def main(argv=None):
                                             args.solver_level)
 
     def summarise(rows):
-        return report.summarise(other + rows, info, args.time_level, results, plot=_plot)
+        return report.summarise(other + rows, info, args.time_level, results, plot=plot_resolution_study)
 
     def after(case_id, rec):
         res = records.flat_results(rec)

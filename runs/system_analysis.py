@@ -7,9 +7,6 @@ Logic: :mod:`marsflap.explore.system_analysis` (chunked vectorised budget runs, 
 the campaign executors: ``--executor serial`` in this process or ``--executor dask`` on a LocalCluster
 of ``--workers`` processes).
 
-Usage: python runs/system_analysis.py [--out runs/results/system_analysis] [--n 16384] [--n-dunne 4096]
-       [--executor serial|dask] [--workers 2] [--quick]
-       python runs/system_analysis.py --timing 8192 [--workers 2]   (serial vs Dask on the same designs)
 Writes system_analysis.png, pareto_front.csv, counts.csv, dunne_comparison.csv, summary.json and
 summary.md to OUT (``--timing``: timing.json only).
 """
@@ -22,24 +19,17 @@ from pathlib import Path
 
 os.environ.setdefault("OPENMDAO_REPORTS", "0")
 
-import matplotlib  # noqa: E402
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from marsflap.campaign.run_outputs import machine_info, write_csv, write_json  # noqa: E402
+from marsflap.campaign.run_outputs import write_csv, write_json  # noqa: E402
 from _common import run_context  # noqa: E402
 from marsflap.explore import system_analysis as sa  # noqa: E402
 from marsflap.explore import system_analysis_report as sr  # noqa: E402
-from marsflap.explore.system_analysis_report import DUNNE, MIN_FLIGHT_MIN, front_indices  # noqa: E402
+from marsflap.explore.system_analysis_plots import plot  # noqa: E402
 from marsflap.surrogate.registry import model_label  # noqa: E402
 
 NAME = "system_analysis"
 HERE = Path(__file__).resolve().parent
 #: the existing idealised bracket (gross <= 100 g, AR x k grid, tip Mach 0.1)
 BRACKET_CSV = HERE / "results" / "mission_feasibility" / "comparison.csv"
-COLORS = {"sourced": "tab:gray", "what-if": "tab:orange", "ideal": "tab:blue"}
 SET_LABELS = {"sourced": "sourced defaults (200 W/kg, 31.6 %, 15 % structure, 1.9 g avionics)",
               "what-if": "what-if actuator (1000 W/kg, 63 %, 2 g avionics)",
               "ideal": "idealised (Pohly et al. 2021 limits: eps = 1, DoD = 1, no structure, avionics, actuators)"}
@@ -66,84 +56,6 @@ def _run(designs, name, args):
     return r
 
 
-def plot(main, dunne, bracket, path, title, n_dunne):
-    fig, axes = plt.subplots(1, 2, figsize=(14, 6.4))
-    fig.subplots_adjust(left=0.06, right=0.99, top=0.8, bottom=0.09, wspace=0.15)
-    rng = np.random.default_rng(0)
-    ax = axes[0]
-    for name, r in main.items():
-        ok = np.flatnonzero(sa.feasible(r))
-        n = len(r["status"])
-        lab = f"{name}: {ok.size} of {n} designs close"
-        if ok.size:
-            pick = rng.choice(ok, min(ok.size, 6000), replace=False)
-            ax.scatter(r["results"]["flight_time_s"][pick] / 60, np.maximum(r["results"]["payload_kg"][pick] * 1e3, 1e-3),
-                       s=2, alpha=0.25, color=COLORS[name], rasterized=True)
-            f = front_indices(r)
-            if ok.size < 20:               # a few closed designs: mark each one
-                ax.plot(r["results"]["flight_time_s"][ok] / 60, r["results"]["payload_kg"][ok] * 1e3, "X",
-                        color="k", ms=9, label=lab + " (marked X)")
-                continue
-            ax.step(r["results"]["flight_time_s"][f] / 60, r["results"]["payload_kg"][f] * 1e3, where="pre",
-                    color=COLORS[name], lw=2, label=lab + ", Pareto front")
-        else:
-            ax.plot([], [], color=COLORS[name], lw=2, label=lab + " (no front)")
-    ax.set_title("(a) all sampled designs: mass 1-100 g, AR 2-6, k 0.2-0.6, tip Mach 0.03-0.1, eta 0-1,\n"
-                 "battery fraction 0-1; Pareto front (non-dominated in flight time and payload) over all of them",
-                 fontsize=8.5)
-    ax = axes[1]
-    styles = {"rigid": "--", "flexible": "-"}
-    for (name, wing), r in dunne.items():
-        f = front_indices(r)
-        if f.size:
-            ax.step(r["results"]["flight_time_s"][f] / 60, r["results"]["payload_kg"][f] * 1e3, where="pre",
-                    color=COLORS[name], ls=styles[wing], lw=2, label=f"{name}, {wing} (eta = {0 if wing == 'rigid' else 1})")
-        else:
-            ax.plot([], [], color=COLORS[name], ls=styles[wing], label=f"{name}, {wing}: no design closes")
-    for wing, mk in (("rigid", "v"), ("flexible", "^")):
-        d = DUNNE[wing]
-        ax.plot([d["flight_time_min"]], [0.3], mk, color="k", ms=10,
-                label=f"Dunne et al. 2020 {wing}: max {d['flight_time_min']:g} min / max {d['payload_g']:g} g")
-        ax.plot([MIN_FLIGHT_MIN], [d["payload_g"]], mk, color="k", ms=10)
-        if bracket:
-            ax.plot([bracket[(wing, "flight_time_min")]], [0.3], mk, mfc="none", mec="tab:blue", ms=12, mew=1.5)
-            ax.plot([MIN_FLIGHT_MIN], [bracket[(wing, "payload_g")]], mk, mfc="none", mec="tab:blue", ms=12, mew=1.5,
-                    label=(f"existing idealised bracket, {wing} (AR x k grid optimum, <= 100 g)"))
-    ax.set_title(f"(b) against Dunne et al. 2020: tip Mach 0.1 (the paper's M_max), eta 0 or 1, {n_dunne} designs each;\n"
-                 f"markers: max flight time (at 0.3 g) and max payload (at {MIN_FLIGHT_MIN:g} min)", fontsize=8.5)
-    for ax in axes:
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlim(0.1, 1000)
-        ax.set_ylim(0.1, 150)
-        ax.set_xlabel("flight time (min)")
-        ax.set_ylabel("payload (g)")
-        ax.grid(True, which="major", alpha=0.3)
-        ax.legend(fontsize=7, loc="lower left", framealpha=0.9)
-    fig.suptitle(title, fontsize=9)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-
-
-def timing(args, out):
-    designs = sa.sample_designs(args.timing, seed=7)
-    res = {"designs": args.timing, "chunk_size": args.chunk, "machine": machine_info()}
-    t0 = time.time()
-    s = sa.run_system_analysis(designs, "ideal", executor="serial", chunk_size=args.chunk)
-    res["serial_s"] = time.time() - t0
-    t0 = time.time()
-    d = sa.run_system_analysis(designs, "ideal", executor="dask", chunk_size=args.chunk, n_workers=args.workers)
-    res["dask_s_incl_cluster_start"] = time.time() - t0
-    res["dask_workers"] = args.workers
-    res["same_status"] = bool(np.all(s["status"] == d["status"]))
-    res["max_abs_diff_flight_time_s"] = float(np.nanmax(np.abs(s["results"]["flight_time_s"] - d["results"]["flight_time_s"])))
-    res["serial_ms_per_design"] = 1e3 * res["serial_s"] / args.timing
-    res["estimate_1e5_serial_s"] = res["serial_ms_per_design"] * 1e2
-    res["estimate_1e6_serial_s"] = res["serial_ms_per_design"] * 1e3
-    write_json(out / "timing.json", res)
-    print(res)
-
-
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=f"runs/results/{NAME}")
@@ -158,7 +70,10 @@ def main(argv=None):
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     if args.timing:
-        return timing(args, out)
+        res = sa.serial_vs_dask(args.timing, args.chunk, args.workers)
+        write_json(out / "timing.json", res)
+        print(res)
+        return None
     if args.quick:
         args.n, args.n_dunne, args.chunk = 64, 32, 32
     t0 = time.time()

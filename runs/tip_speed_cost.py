@@ -9,7 +9,6 @@ at each point).  The span limit is stated per mass as a multiple of the span of 
 (``--span-factor``, default 2: the wing may be twice as long as the M = 0.1 design's).  Flight times
 at a battery fraction of 0.5 (eq. 21, S_b = 500 kJ/kg).
 
-Usage: python runs/tip_speed_cost.py [--masses 1g,10g,100g,1kg] [--span-factor 2] [--out DIR] [--reduced]
 Writes tip_speed_cost.md, tip_speed_cost.csv, tip_speed_cost.png and summary.json under OUT
 (default runs/results/tip_speed_cost).  Exits 1 if an optimum disagrees with its grid.
 """
@@ -23,6 +22,7 @@ os.environ.setdefault("OPENMDAO_REPORTS", "0")
 
 from marsflap.campaign.run_outputs import write_csv, write_json  # noqa: E402
 from marsflap.cli import parse_mass  # noqa: E402
+from marsflap.explore.design_plots import plot_tip_speed_cost  # noqa: E402
 from marsflap.explore.tip_speed_cost import tip_speed_markdown, tip_speed_study  # noqa: E402
 from marsflap.surrogate.registry import describe  # noqa: E402
 
@@ -48,37 +48,6 @@ def parse_args(argv=None):
     return a
 
 
-def plot(curves, rows, path, model):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(7, 4.6))
-    for i, (mass, pts) in enumerate(curves.items()):
-        c = f"C{i}"
-        x = [p["R_m"] * 100 for p in pts]
-        ax.plot(x, [p["P_specific_W_per_kg"] for p in pts], "o-", color=c, ms=4,
-                label=f"{mass * 1e3:g} g: free tip speed, R <= limit")
-        r = rows[i]
-        ax.plot(r["paper_R_m"] * 100, r["paper_P_specific_W_per_kg"], "s", color=c, mfc="none", ms=9,
-                label=f"{mass * 1e3:g} g: paper, M_tip = 0.1" if i == 0 else None)
-        ax.plot(r["free_R_m"] * 100, r["free_P_specific_W_per_kg"], "*", color=c, ms=12)
-    ax.plot([], [], "ks", mfc="none", label="paper's design (M_tip = 0.1)")
-    ax.plot([], [], "k*", label="table: span limit = 2 x the paper's span")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("wing span R (one wing) = the span limit [cm]")
-    ax.set_ylabel("minimum specific power <P*> [W/kg]")
-    import textwrap
-    ax.set_title("\n".join(textwrap.wrap(f"What M_tip = 0.1 costs on Mars; <CL>, C_P: {model}", 110)), fontsize=8)
-    ax.grid(alpha=0.3, which="both")
-    handles, labels = ax.get_legend_handles_labels()
-    keep = [(h, lab) for h, lab in zip(handles, labels) if "free" in lab or lab.startswith(("paper", "table"))]
-    ax.legend(*zip(*keep), fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-
-
 def main(argv=None):
     a = parse_args(argv)
     out = Path(a.out) if a.out else Path(__file__).resolve().parent / "results" / NAME
@@ -87,7 +56,7 @@ def main(argv=None):
     rows, curves, agree = tip_speed_study(a.masses, a.span_factor, a.grid, a.sweep)
     write_csv(out / f"{NAME}.csv", {k: [r[k] for r in rows] for k in rows[0]})
     (out / f"{NAME}.md").write_text(tip_speed_markdown(rows, a.span_factor, model))
-    plot(curves, rows, out / f"{NAME}.png", model)
+    plot_tip_speed_cost(curves, rows, out / f"{NAME}.png", model)
     write_json(out / "summary.json", {"rows": rows, "span_factor": a.span_factor, "surrogate": describe(),
                                       "all_agree": bool(agree)})
     print(f"wrote {out}")

@@ -25,12 +25,6 @@ the v2 model ('navier-stokes-v2', ``src/marsflap/surrogate/data/navier_stokes_v2
 v2 database only), or with ``--install-as navier-stokes-v3`` the v3 model (the same database times the
 correction refit with the interior ladders of issue 19, ``src/marsflap/surrogate/data/navier_stokes_v3``).
 
-Usage: python runs/train_ns_surrogate.py [--dataset runs/results/ns_database/navier_stokes.csv]
-          [--out out/ns_surrogate] [--install] [--members 5] [--adam-steps 1500] [--lbfgs-steps 300]
-          [--record runs/results/ns_surrogate] [--averaging periods-2-n|first-two-periods]
-          [--mesh-correction runs/results/mesh_correction/correction.json] [--phase | --phase-only]
-          [--install-as navier-stokes-v2|navier-stokes-v3]
-
 ``--phase-only`` adds the phase-resolved model to a directory that already has the networks of the
 means (their files stay untouched): with ``--install`` and no correction, to the medium model
 'navier-stokes', trained from the v2 records (whose means reproduce the v1 medium records to
@@ -50,36 +44,15 @@ from marsflap.surrogate.build import train_model  # noqa: E402
 from marsflap.surrogate.dataset import Dataset  # noqa: E402
 from marsflap.campaign.database import AVERAGING, dataset_from_records, load_records  # noqa: E402
 from marsflap.campaign.designs import N_GRID  # noqa: E402
+from marsflap.campaign.training_report import PAPER, metrics_markdown, phase_metrics_markdown  # noqa: E402
 from marsflap.surrogate.registry import MODELS, OPTIONAL_MODELS  # noqa: E402
 from marsflap.campaign.mesh_correction import corrected_dataset  # noqa: E402
 from marsflap.surrogate.phase_model import records_phase_dataset, train_phase_model  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 DATASET = HERE / "results" / "ns_database" / "navier_stokes.csv"
-PAPER = {"max_percent": 8.8, "min_percent": 0.14, "mean_percent": 2.5}
 #: registered model each averaging window installs as
 INSTALL_AS = {"periods-2-n": "navier-stokes", "first-two-periods": "navier-stokes-first-two-periods"}
-
-
-def metrics_markdown(metrics, dataset):
-    src = dataset.source
-    lines = ["# NS-trained surrogate: eq. 7 errors on the held-out cases",
-             "",
-             f"Data set `{dataset.name}`: {dataset.n_cases} of {N_GRID} grid cases "
-             f"({'complete' if dataset.n_cases == N_GRID else 'PARTIAL'}), {src.get('label', '')}; "
-             f"split: {dataset.split.get('rule', '')} "
-             f"(seed {dataset.split.get('seed')}, {len(dataset.split.get('test_case_ids', []))} held out).",
-             f"Means: {src.get('averaging', 'averaging window not stated')}.",
-             "",
-             "| output | n test | max % | min % | mean % | train mean % |",
-             "|---|---|---|---|---|---|",
-             f"| paper <CL> (Pohly et al. 2021, sec. 2.4.1) | 25 | {PAPER['max_percent']} | "
-             f"{PAPER['min_percent']} | {PAPER['mean_percent']} | |"]
-    for o, m in metrics.items():
-        t, tr = m["test_eq7"], m["train_eq7"]
-        lines.append(f"| {o} | {t['n_cases']} | {t['max_percent']:.2f} | {t['min_percent']:.2f} | "
-                     f"{t['mean_percent']:.2f} | {tr['mean_percent']:.2f} |")
-    return "\n".join(lines) + "\n"
 
 
 def parse_args(argv=None):
@@ -171,13 +144,7 @@ def main(argv=None):
           f"# Phase-resolved model added to {relative_path(out, HERE.parent)}\n\nFrom `{a.dataset}` "
           f"({ds.n_cases} cases, {ds.source.get('label', '')}); the networks of the means are unchanged.\n")
     if phase_metrics:
-        t = phase_metrics["test"]
-        md += ("\nPhase-resolved model (held-out cases): <CL> from a_0 eq. 7 max/mean "
-               f"{t['CL_mean_eq7']['max_percent']:.2f}/{t['CL_mean_eq7']['mean_percent']:.2f} %; C_P from the "
-               f"histories max {t['CP_aero_flap_from_histories_eq7']['max_percent']:.2f} % (flap), "
-               f"{t['CP_aero_pitch_from_histories_eq7']['max_percent']:.2f} % (pitch); history rms / amplitude max "
-               + ", ".join(f"{q} {t[q + '_history_rms_over_amplitude']['max']:.3f}" for q in ("CL", "CM_flap", "CM_pitch"))
-               + ".\n")
+        md += phase_metrics_markdown(phase_metrics["test"])
     stem = "phase_" if a.phase_only else ""        # a phase-only run keeps the means' summary and metrics
     (out / f"{stem}training_summary.json").write_text(json.dumps(summary, indent=1) + "\n")
     (out / f"{stem}metrics.md").write_text(md)

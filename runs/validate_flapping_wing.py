@@ -9,9 +9,6 @@ published value is entered (``REFERENCE`` or ``--reference-cl X --reference-wher
 script records our <C_L> and the translational quasi-steady estimate and says that the 10 % target
 is not yet judged.
 
-Usage:
-  python runs/validate_flapping_wing.py [--levels medium,baseline,fine] [--n-procs 2] [--n-periods 4]
-      [--out out/validate_flapping_wing] [--commit] [--estimate-only]
 Cases go to OUT/cases; every finished case is recorded in
 runs/results/validation/cases/flapping_<level>_Co.._P...json (so a new clone resumes from the
 records), the comparison in runs/results/validation/flapping_wing.{json,md,png}.
@@ -23,12 +20,13 @@ import math
 import sys
 from pathlib import Path
 
+from _common import add_ns_study_arguments, parse_ns_study_args
 from marsflap.campaign import records
 from marsflap.campaign import validation_wu_sun as ws
 from marsflap.campaign.batch import run_batch
 from marsflap.campaign.case_cost import cost_estimate, estimate_lines
 from marsflap.cfd.integrity import finished_results
-from marsflap.cfd.settings import LEVELS
+from marsflap.campaign.study_plots import plot_flapping_validation
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -37,42 +35,15 @@ RESULTS = HERE / "results" / "validation"
 STUDY_RESULTS = HERE / "results" / "resolution_study" / "results.csv"
 
 
-def _plot(curves, cl_qs, ref, results):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(7, 3.8))
-    for lv, (tt, cl) in curves.items():
-        ax.plot(tt, cl, lw=0.9, label=f"$C_L$ OpenFOAM ({lv})")
-    ax.axhline(cl_qs, color="0.5", ls=":", lw=1, label=f"translational quasi-steady ({cl_qs:.2f})")
-    if ref is not None:
-        ax.axhline(ref, color="k", lw=1, label=f"Wu & Sun 2004 ({ref:.2f})")
-    ax.set_xlabel("t / T")
-    ax.set_ylabel("$C_L$ (0.5 rho U² S)")
-    ax.set_title("flapping quarter-elliptic wing, AR 3, Wu & Sun (2004) kinematics, Re 200", fontsize=9)
-    ax.legend(fontsize=7)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(results / "flapping_wing.png", dpi=130)
-    plt.close(fig)
-
-
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default="out/validate_flapping_wing")
-    ap.add_argument("--levels", default="medium,baseline,fine")
-    ap.add_argument("--n-procs", type=int, default=2)
-    ap.add_argument("--n-periods", type=int, default=4, help="periods per case (means over 2..n)")
-    ap.add_argument("--wall-time-limit", type=float, default=6 * 3600.0, help="seconds per case")
-    ap.add_argument("--results", default=str(RESULTS), help="folder of the recorded comparison")
-    ap.add_argument("--commit", action="store_true", help="git-commit the results after each case")
-    ap.add_argument("--estimate-only", action="store_true", help="print the cost estimate and stop")
+    add_ns_study_arguments(ap, "out/validate_flapping_wing", RESULTS, 4, "periods per case (means over 2..n)")
     ap.add_argument("--reference-cl", type=float, default=None,
                     help="the publication's cycle-mean C_L of the case (overrides REFERENCE; needs "
                          "--reference-where)")
     ap.add_argument("--reference-where", default=None,
                     help="where in Wu & Sun (2004) the value stands, e.g. 'Table 2, Re = 200'")
-    args = ap.parse_args(argv)
+    args, levels = parse_ns_study_args(ap, argv, "means are over periods 2..n")
     reference = dict(ws.REFERENCE)
     if (args.reference_cl is None) != (args.reference_where is None):
         ap.error("--reference-cl and --reference-where go together: a published value is recorded with "
@@ -81,14 +52,6 @@ def main(argv=None):
         if not (math.isfinite(args.reference_cl) and args.reference_cl > 0):
             ap.error(f"--reference-cl = {args.reference_cl!r} must be a positive finite lift coefficient")
         reference.update(CL_mean=args.reference_cl, CL_mean_where=args.reference_where)
-    levels = args.levels.split(",")
-    for lv in levels:
-        if lv not in LEVELS:
-            ap.error(f"--levels: {lv!r} is not a mesh level; allowed: {', '.join(LEVELS)}")
-    if not 2 <= args.n_periods <= 50:
-        ap.error(f"--n-periods = {args.n_periods} must be in [2, 50] (means are over periods 2..n)")
-    if args.n_procs < 1:
-        ap.error(f"--n-procs = {args.n_procs} must be at least 1")
     d = ws.design(reference)
     results = Path(args.results).resolve()
     out = Path(args.out).resolve()
@@ -117,7 +80,7 @@ def main(argv=None):
                 curves[lv] = (h["t_over_T"], h["CL"])
         if rows:
             summary.update(ws.write_outputs(rows, d, cl_qs, results, reference))
-            _plot(curves, cl_qs, reference["CL_mean"], results)
+            plot_flapping_validation(curves, cl_qs, reference["CL_mean"], results)
         return rows
 
     def after(case_id, rec):

@@ -6,7 +6,6 @@ The set-up, what it reproduces and what not, and the comparison are
 ``marsflap.campaign.validation_revolving``; the cases run through the one NS batch runner and are
 recorded in runs/results/validation/cases/revolving_<level>_Co1_P1.json (a new clone resumes from them).
 
-Usage: python runs/validate_revolving_wing.py [--out out/validate_revolving_wing] [--levels ...]
 Cases go to OUT/cases, the recorded comparison to runs/results/validation/.
 """
 
@@ -17,33 +16,10 @@ from pathlib import Path
 from marsflap.campaign import records
 from marsflap.campaign import validation_revolving as vr
 from marsflap.campaign.batch import run_batch
+from marsflap.campaign.study_plots import plot_revolving_validation
 from marsflap.cfd.integrity import finished_results
 
 RESULTS = Path(__file__).resolve().parent / "results" / "validation"
-
-
-def plot(curves, results):
-    cl_ref, cd_ref = vr.dickinson_1999(vr.ALPHA_DEG)
-    AR, RE, WINDOW_CHORDS = vr.AR, vr.RE, vr.WINDOW_CHORDS
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(7, 3.8))
-    for lv, (tr, CL, CD) in curves.items():
-        ax.plot(tr, CL, label=f"$C_L$ OpenFOAM ({lv})")
-        ax.plot(tr, CD, ls="--", label=f"$C_D$ OpenFOAM ({lv})")
-    ax.axhline(cl_ref, color="k", lw=1, label=f"$C_L$ Dickinson et al. 1999 ({cl_ref:.2f})")
-    ax.axhline(cd_ref, color="k", lw=1, ls=":", label=f"$C_D$ Dickinson et al. 1999 ({cd_ref:.2f})")
-    ax.axvspan(*WINDOW_CHORDS, color="0.9")
-    ax.set_ylim(0, 4)
-    ax.set_xlabel("chords travelled at $R_2$")
-    ax.set_ylabel("force coefficient")
-    ax.set_title(f"revolving quarter-elliptic wing, AR {AR:g}, 45 deg, Re {RE:g}", fontsize=9)
-    ax.legend(fontsize=7)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(results / "revolving_wing.png", dpi=130)
-    plt.close(fig)
 
 
 def main(argv=None):
@@ -79,7 +55,7 @@ def main(argv=None):
         print("no case finished: nothing recorded")
         return 1
     vr.write_outputs(rows, results)
-    plot(curves, results)
+    plot_revolving_validation(curves, results)
     print(f"wrote {results / 'revolving_wing.json'} and {results / 'revolving_wing.png'}")
     return 0
 

@@ -6,14 +6,11 @@ study chose (runs/results/resolution_study/summary.json; the default level if it
 Prints <CL> surrogate vs Navier-Stokes and 2<L>_NS/W, writes the lift history and a chordwise
 flow slice (spanwise vorticity and Q at mid-stroke of the last period) as PNG.
 
-Usage: python runs/verify_design.py [--out out/verify_design] [--level LEVEL] [--n-procs 2]
-          [--surrogate default] [--results runs/results/verify_design]
 Cases and pictures go to OUT; the numbers to runs/results/verify_design/.
 """
 
 import argparse
 import json
-import math
 import os
 import subprocess
 import sys
@@ -22,37 +19,13 @@ from pathlib import Path
 
 os.environ.setdefault("OPENMDAO_REPORTS", "0")
 
-from marsflap.components.navier_stokes_verification import NavierStokesVerification  # noqa: E402
-from marsflap.problems import build_problem  # noqa: E402
-from marsflap.cfd.settings import LEVELS, recorded_level  # noqa: E402
+from marsflap.campaign.design_verification import verification_problem, verification_record  # noqa: E402
+from _common import chosen_level  # noqa: E402
+from marsflap.cfd.settings import LEVELS  # noqa: E402
 from marsflap.cfd.plots import plot_flow_slice, plot_lift_history  # noqa: E402
-from marsflap.cfd.integrity import finished_results  # noqa: E402
-from marsflap.surrogate import registry  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results" / "verify_design"
-
-
-def chosen_level():
-    """The mesh level the resolution study chose (runs/results/resolution_study/)."""
-    return recorded_level(HERE / "results" / "resolution_study" / "summary.json")
-
-
-def build(level, n_periods, n_procs, cases_dir, mass, AR, k, surrogate="default"):
-    prob = build_problem("sizing", surrogate=surrogate)
-    # quarter-period field writes for the mid-stroke flow picture (not part of the case identity)
-    ns = NavierStokesVerification(level=level, n_periods=n_periods, n_procs=n_procs,
-                                  cases_dir=str(cases_dir), wall_time_limit=3000.0,
-                                  write_fraction=0.25)
-    prob.model.add_subsystem("ns", ns, promotes_inputs=["mass"])
-    for name in ("c", "R", "f", "Phi", "rho", "mu", "U_ref", "g", "CL"):
-        prob.model.connect(name, f"ns.{name}")
-    prob.model.set_input_defaults("mass", mass, units="kg")
-    prob.setup()
-    prob.set_val("mass", mass, units="kg")
-    prob.set_val("aspect_ratio", AR)
-    prob.set_val("reduced_frequency", k)
-    return prob
 
 
 def main(argv=None):
@@ -72,32 +45,13 @@ def main(argv=None):
     out.mkdir(parents=True, exist_ok=True)
     level = args.level or chosen_level()
     print(f"level {level}; cases and pictures in {out}; numbers in {results}", flush=True)
-    prob = build(level, args.n_periods, args.n_procs, out / "cases", args.mass,
+    prob = verification_problem(level, args.n_periods, args.n_procs, out / "cases", args.mass,
                  args.aspect_ratio, args.k, args.surrogate)
     t0 = time.time()
     prob.run_model()
     wall = time.time() - t0
-    ns = prob.model.ns
-    case = ns.case_dir(ns._inputs, 0)
-    res = finished_results(case)
-    g = lambda n: float(prob.get_val(n)[0])  # noqa: E731
-    row = {
-        "mass_kg": args.mass, "aspect_ratio": args.aspect_ratio, "k": args.k,
-        "surrogate": args.surrogate, "surrogate_label": registry.describe(args.surrogate), "level": level,
-        "n_periods": args.n_periods, "n_procs": args.n_procs,
-        "Re": g("Re"), "c_m": g("c"), "R_m": g("R"), "f_Hz": g("f"),
-        "Phi_deg": math.degrees(g("Phi")),
-        "CL_surrogate": g("CL"), "CL_NS": g("ns.CL_NS"),
-        "CL_NS_first_two_periods": res["CL_first_two_periods"],
-        "CL_diff_pct_eq7": g("ns.CL_diff_pct"),
-        "lift_to_weight_NS": g("ns.lift_to_weight_NS"),
-        "L_NS_N": g("ns.L_NS"), "weight_N": g("mass") * g("g"),
-        "CP_aero_flap_NS": g("ns.CP_aero_flap_NS"), "CP_aero_pitch_NS": g("ns.CP_aero_pitch_NS"),
-        "CP_aero_NS": g("ns.CP_aero_NS"), "P_aero_NS_W_per_wing": g("ns.P_aero_NS"),
-        "cycle_change_CL": g("ns.cycle_change_CL_NS"), "CL_per_period": res["CL_per_period"],
-        "cells": res["cells"], "steps_per_period": res["steps_per_period"],
-        "case_wall_s": res["wall_s"], "this_call_wall_s": wall, "case": case.name,
-    }
+    row, case = verification_record(prob, args.surrogate, level, args.n_periods, args.n_procs)
+    row.update(mass_kg=args.mass, aspect_ratio=args.aspect_ratio, k=args.k, this_call_wall_s=wall, case=case.name)
     print(f"<CL> surrogate {row['CL_surrogate']:.4f}  vs  NS {row['CL_NS']:.4f} "
           f"(eq. 7 difference {row['CL_diff_pct_eq7']:+.1f} %)")
     print(f"2<L>_NS / W = {row['lift_to_weight_NS']:.4f}   (per-period <CL> "

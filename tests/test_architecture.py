@@ -219,6 +219,20 @@ def test_the_line_limit_names_each_long_module(tmp_path):
     assert _too_long([short, at_limit, long]) == [(long, MAX_MODULE_LINES + 1)]
 
 
+#: issue 21 item 1: the run scripts are thin (arguments, plots through the library, commits)
+MAX_RUNS_LINES = 2500
+
+
+def test_the_run_scripts_are_thin():
+    """runs/ stays under MAX_RUNS_LINES lines in all, and no script draws a figure itself: the
+    figures are library functions (``*_plots`` modules, ``campaign.run_outputs.pyplot``)."""
+    scripts = sorted((SRC.parents[1] / "runs").glob("*.py"))
+    total = sum(len(p.read_text().splitlines()) for p in scripts)
+    assert total < MAX_RUNS_LINES, f"runs/ holds {total} lines (goal: under {MAX_RUNS_LINES})"
+    drawing = [p.name for p in scripts if "matplotlib" in p.read_text()]
+    assert not drawing, f"run scripts that import matplotlib (move the figure into the library): {drawing}"
+
+
 def _git_invocations(path):
     """(line, what) of every way the file could run git: a string constant that is the command
     ``git`` or starts with ``git `` (an argv list, a shell line, shutil.which) or a git library import."""

@@ -149,3 +149,18 @@ def apply_mesh_correction(designs, rows, correction_path):
                            CL_diff_pct=(row["CL_NS"] * r - float(d["CL"])) / (row["CL_NS"] * r) * 100.0)
         out.append(row)
     return out
+
+
+def training_set_with_verified(train_dataset, designs, records):
+    """(base, new, merged) for closing the loop: the training set at ``train_dataset``, the verified
+    designs as data points (:func:`dataset_from_verified`, with the base's outputs, NaN where NS gave
+    none) and the two appended: the verified designs train, the base's held-out cases stay held out."""
+    base = Dataset.load(train_dataset)
+    new = dataset_from_verified(designs, records)
+    new.outputs = {o: new.outputs[o] for o in base.outputs if o in new.outputs} | {
+        o: np.full(new.n_cases, np.nan) for o in base.outputs if o not in new.outputs}
+    merged = base.append(new)
+    merged.name = base.name + "_plus_verified"
+    merged.split = dict(base.split)
+    merged.source = {**base.source, "appended": f"{new.n_cases} NS-verified Fig. 6 designs"}
+    return base, new, merged

@@ -45,6 +45,14 @@ def figure_script_args(description, name, quick_help, argv=None):
     return args, out
 
 
+def pyplot():
+    """``matplotlib.pyplot`` on the non-interactive Agg backend (the figures are written to files)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
 def save_figure(fig, path, docs_dir=None, dpi=130):
     """Lay out, write and close a matplotlib figure; with ``docs_dir`` also copy it there (the
     reference figures in docs/figures/).  Returns ``path``."""

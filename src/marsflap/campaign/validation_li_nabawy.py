@@ -1,12 +1,39 @@
 """The validation of the NS set-up against Li & Nabawy (2022) (issue 19): their reference numbers
 (each with where it is from), their dimensional case as a :class:`~marsflap.cfd.design.FlappingDesign`,
 the set-up variants that test one difference at a time, the read-back of their plotted histories, and
-the rows and GCI of the comparison.  ``runs/validate_li_nabawy.py`` runs the cases (through
-:func:`marsflap.campaign.batch.run_batch`) and writes the comparison; its docstring says where each of
-their files is.
+the rows and GCI of the comparison, and its outputs (:func:`write_outputs`).
+``runs/validate_li_nabawy.py`` runs the cases (through :func:`marsflap.campaign.batch.run_batch`).
 
 Publication (not produced here): G. Li and M. R. A. Nabawy (2022), "Wing planform effect on the
-aerodynamics of insect wings", Insects 13(5):459.
+aerodynamics of insect wings", Insects 13(5):459.  OpenFOAM-7 pimpleFoam, laminar, one wing, no
+body; their case files, kinematics generator and results are public (issue 19):
+
+* lhooz/threeD_insectWings: ``templates/case_template`` (overset-free AMI sphere: ``blockMeshDict``
+  scale 2.2, outer radius 2.42 m, snappyHexMesh wing region), ``controlDict`` (deltaT 1e-3 s,
+  fixed; endTime 5.0 s: 5 cycles at f = 1 Hz), ``FOforceCoefficients`` (liftDir (1 0 0), Aref, magUInf
+  from the kinematics generator), ``wing_geometry/ar3.0_ofs0.0_r1h0.5.STL`` (R = 180 mm, mean chord
+  60 mm, 3 mm = 5 % thick, leading edge 0.25 c(r) ahead of the pitch axis);
+* lhooz/flapping_wing_motion_scripts: ``kinematic_functions.py`` and
+  ``flapping_benchmark_3d_wing_motions.py`` (the stroke and pitch functions, see
+  ``marsflap.cfd.wing_kinematics.LiNabawyKinematics``), ``wplanform_data_re100.csv`` (R, f = 1 Hz,
+  nu, S,
+  U = 2 Phi f r2 R, r1_hat, r2_hat per AR), ``3dbm_kinematic_cases_re100/*.dat`` (the motion tables,
+  which ``LiNabawyKinematics`` reproduces to 0.004 deg in stroke and 2e-7 deg in pitch);
+* lhooz/0_plotting_scripts, ``geometry_effect_fw_figures/``: their cycle means (mean over
+  t in [4, 5] s, the 5th cycle, of a spline of the history), ``figure_convergence/
+  meancf_convergence.dat`` (3 and 6 million cells, dt 1e-3 and 5e-4), ``figure_transient_AR/
+  meancf_transient_AR.dat`` (AR 1.5-7.5 at Re 100), ``figure_transient_Re/meancf_RE.dat`` (Re 100,
+  1000, 8000 at AR 3), and the plotted C_L(t), C_D(t) of the 5th cycle as vector paths in
+  ``figure_transient_AR/transient_AR.svg`` (their raw histories, geometry_effect_fw_data/, are not
+  in the repository): :func:`svg_histories` reads them back (the cycle means of the read-back
+  curves are within 0.2 % of their .dat values), stored in ``li_nabawy_reference.json``.
+
+Experimental anchor: their Robofly comparison (``figure_validations/mcf_*.dat``, cases
+``FF_validation_cases/`` after Dickinson et al. 1999) is NOT usable: the experimental series are not
+in the repositories (``3_validation_data`` is not stored), the plotting script rescales them by an
+unexplained factor (``vplotting_functions.py``: experiment / 1.1, Sun & Tang / 3.1), and the "mcf"
+means carry no stated normalisation (their CFD: magUInf 16.09, Aref 1.5578, not tied to the
+experiment's); their own CFD differs from the rescaled experiment by 18-28 %.
 """
 
 import json
@@ -21,6 +48,7 @@ from ..cfd.design import BetaPlanform, FlappingDesign
 from ..cfd.settings import LEVELS
 from ..cfd.wing_kinematics import LiNabawyKinematics
 from .grid_convergence import observed_order
+
 
 _PLOT = "lhooz/0_plotting_scripts geometry_effect_fw_figures/"
 #: the reference; every number says where it is from ('file': their repositories, 'paper': its text
@@ -223,3 +251,82 @@ DIFFERENCES = [
 ]
 
 
+def write_outputs(rows_by_point, results, reference=REFERENCE, hist=None):
+    """li_nabawy.{json,md,png} in ``results``: per point our rows against theirs, the grid convergence and
+    the verdict; ``hist``: their read-back histories (:func:`reference_histories`) for the figure."""
+    results = Path(results)
+    results.mkdir(parents=True, exist_ok=True)
+    points = {}
+    for point, rows in rows_by_point.items():
+        ref = reference["points"][base_point(point)]
+        g = gci(rows)
+        finest = max(rows, key=lambda r: r["cells_per_chord"]) if rows else None
+        points[point] = {
+            "reference": ref, "rows": rows, "grid_convergence": g,
+            "verdict": None if finest is None else {
+                "level": finest["level"], "CL_diff_pct": finest["CL_diff_pct"],
+                "within_target": abs(finest["CL_diff_pct"]) <= TARGET_PCT}}
+    summary = {"reference": {k: v for k, v in reference.items() if k != "points"},
+               "target": f"last-period <CL> within {TARGET_PCT:g} % of theirs (issue 19)",
+               "differences": DIFFERENCES, "points": points}
+    (results / "li_nabawy.json").write_text(json.dumps(summary, indent=1, default=float))
+    md = ["# Validation: beta-planform flapping wing against Li & Nabawy (2022)", "",
+          reference["source"] + f", {reference['kind']}. Written by `runs/validate_li_nabawy.py`.", "",
+          f"Kinematics from their generator: {reference['stroke_amplitude_deg']:g} deg stroke, trapezoidal speed "
+          f"with sine ramps over {100 * reference['stroke_ramp_fraction']:g} % of the cycle, pitch +-45 deg with "
+          f"raised-cosine flips over {100 * reference['rotation_fraction']:g} % of the cycle centred on reversal; "
+          f"{reference['normalisation']}; {reference['averaging']}.", ""]
+    for point, s in points.items():
+        ref = s["reference"]
+        variant = point.partition("+")[2]
+        md += [f"## {point}: AR {ref['aspect_ratio']:g}, Re {ref['Re']:g}"
+               + (f", sensitivity: {VARIANTS[variant][1]}" if variant else ""), "",
+               f"Theirs: <CL> {ref['CL_mean']:.4f}" + (f" (3 M cells), {ref['CL_mean_fine']:.4f} (6 M)"
+                                                       if "CL_mean_fine" in ref else "")
+               + f", <CD> {ref['CD_mean']:.4f}; from {ref['where']}.", "",
+               "| level | cells | steps/period | <CL> period 5 | vs theirs | vs 6 M | <CD> period 5 | vs theirs "
+               "| <CL> per period | wall s |", "|---|---|---|---|---|---|---|---|---|---|"]
+        for r in s["rows"]:
+            f = (lambda v: "–" if v is None else f"{v:+.1f} %")
+            cd = "–" if r["CD_last_period"] is None else f"{r['CD_last_period']:.3f}"
+            md.append(f"| {r['level']} | {r['cells']} | {r['steps_per_period']:.0f} | {r['CL_last_period']:.3f} | "
+                      f"{f(r['CL_diff_pct'])} | {f(r['CL_diff_pct_to_fine'])} | {cd} | {f(r['CD_diff_pct'])} | "
+                      f"{', '.join(f'{x:.3f}' for x in r['CL_per_period'])} | {r['wall_s']:.0f} |")
+        g = s["grid_convergence"]
+        if g and "CL_last_period" in g:
+            c = g["CL_last_period"]
+            md += ["", f"GCI of <CL> ({', '.join(g['levels'])}): {100 * c['GCI_fine']:.1f} %, observed order "
+                       f"{c['p_observed'] or 0:.2f} ({c['converges']}), extrapolated {c['phi_ext']:.3f}."]
+        md.append("")
+    md += ["How the set-ups differ:", ""] + [f"* {x}" for x in DIFFERENCES] + [
+        "", f"Experimental anchor: {reference['experimental_anchor_status']}.", ""]
+    (results / "li_nabawy.md").write_text("\n".join(md))
+    _plot(points, hist, results)
+    return summary
+
+
+def _plot(points, hist, results):
+    """li_nabawy.png: our last-period C_L(t), C_D(t) against theirs."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(1, 2, figsize=(10, 3.8))
+    for point, s in points.items():
+        for r in s["rows"]:
+            lh = r.get("last_period_histories")
+            if lh:
+                ax[0].plot(lh["phase"], lh["CL"], lw=1, label=f"ours {point} {r['level']}")
+                ax[1].plot(lh["phase"], lh["CD"], lw=1, label=f"ours {point} {r['level']}")
+        ref = (hist or {}).get("curves", {}).get(point)     # variants: their curve is drawn once
+        if ref:
+            for a, q in zip(ax, ("CL", "CD")):
+                a.plot(np.array(ref["t"][q]) - 4.0, ref[q], "k--", lw=1.2, label=f"Li & Nabawy {point}")
+    for a, q in zip(ax, ("$C_L$", "$C_D$")):
+        a.set_xlabel("t/T in the 5th cycle")
+        a.set_ylabel(q + " (0.5 rho U² S)")
+        a.grid(alpha=0.3)
+    ax[0].legend(fontsize=6)
+    fig.suptitle("Li & Nabawy (2022) beta-planform wing: ours (OpenFOAM v1912) against theirs", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(results / "li_nabawy.png", dpi=130)
+    plt.close(fig)

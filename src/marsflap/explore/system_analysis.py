@@ -267,3 +267,24 @@ def extremes(result, mask=None, min_flight_time=60.0):
     out["max_payload_kg"], out["i_payload"] = ((float(p[j].max()), int(j[np.argmax(p[j])])) if j.size
                                                else (math.nan, -1))
     return out
+
+
+def serial_vs_dask(n, chunk_size, workers):
+    """Wall time of the same ``n`` designs (the ideal set) run serially and on a Dask LocalCluster of
+    ``workers`` processes, whether they agree, and the serial estimates for 1e5 and 1e6 designs."""
+    from ..campaign.run_outputs import machine_info
+    designs = sample_designs(n, seed=7)
+    res = {"designs": n, "chunk_size": chunk_size, "machine": machine_info()}
+    t0 = time.time()
+    s = run_system_analysis(designs, "ideal", executor="serial", chunk_size=chunk_size)
+    res["serial_s"] = time.time() - t0
+    t0 = time.time()
+    d = run_system_analysis(designs, "ideal", executor="dask", chunk_size=chunk_size, n_workers=workers)
+    res["dask_s_incl_cluster_start"] = time.time() - t0
+    res["dask_workers"] = workers
+    res["same_status"] = bool(np.all(s["status"] == d["status"]))
+    res["max_abs_diff_flight_time_s"] = float(np.nanmax(np.abs(s["results"]["flight_time_s"] - d["results"]["flight_time_s"])))
+    res["serial_ms_per_design"] = 1e3 * res["serial_s"] / n
+    res["estimate_1e5_serial_s"] = res["serial_ms_per_design"] * 1e2
+    res["estimate_1e6_serial_s"] = res["serial_ms_per_design"] * 1e3
+    return res
