@@ -1,11 +1,12 @@
 """NavierStokesVerification: the 3D Navier-Stokes check of a sized design (Pohly et al. 2021,
 section 2.3 and Fig. 6), OpenFOAM wrapped as an OpenMDAO ExternalCodeComp.
 
-For every node the component writes one OpenFOAM case (``marsflap.cfd.case``), in a directory
-named from the design and the numerical settings (so designs of a DOE never share a case), runs
-``python -m marsflap.cfd run CASE_DIR`` (the same command as ``marsflap ns run``) and reads back
-the results file, which the runner writes only for a finished, checked run.  A case already
-finished is read back, not rerun.  A failed case (design outside what the mesh generator supports,
+For every node the component writes one OpenFOAM case, in a directory named from the design and
+the numerical settings (so designs of a DOE never share a case), runs ``python -m marsflap.cfd run
+CASE_DIR`` (the same command as ``marsflap ns run``) as its external code and reads back the
+results file, which the runner writes only for a finished, checked run; a case already finished is
+read back, not rerun.  Writing, reading back and running are the one write-then-run step of every NS
+study, :func:`marsflap.cfd.write_and_run.write_and_run` (the NS batch runner's too).  A failed case (design outside what the mesh generator supports,
 OpenFOAM missing, solver crash or divergence, timeout) raises ``om.AnalysisError`` naming the cause,
 the case directory and the log (``fail_hard`` is False), so that a DOE records it and goes on.
 
@@ -25,6 +26,7 @@ import os
 import signal
 import subprocess
 import sys
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -32,15 +34,20 @@ import openmdao.api as om
 from openmdao.utils.om_warnings import issue_warning
 
 from marsflap.physics import waveforms
-from marsflap.cfd.case import write_case
 from marsflap.cfd.locks import CaseBusyError
 from marsflap.cfd.settings import LEVELS, RunSettings
 from marsflap.cfd.design import design_from_sizing
-from marsflap.cfd.integrity import RESULTS_FILE, check_results, finished_results
-from marsflap.cfd.openfoam_env import openfoam_available
+from marsflap.cfd.integrity import RESULTS_FILE, finished_results
+from marsflap.cfd.openfoam_env import OpenFOAMNotFoundError
 from marsflap.cfd.runner import check_wall_time_limit
 from marsflap.cfd.signals import _Signalled, signals_raise
 from marsflap.cfd.status import CaseInterruptedError, read_status
+from marsflap.cfd.write_and_run import write_and_run
+from marsflap.variables import add_input, add_output
+
+#: the outputs (the variable table's ``*_NS`` rows and CL_diff_pct)
+NS_OUTPUTS = ("CL_NS", "L_NS", "lift_to_weight_NS", "CP_aero_flap_NS", "CP_aero_pitch_NS", "CP_aero_NS",
+              "P_aero_NS", "cycle_change_CL_NS", "CL_diff_pct")
 
 
 def _check_wall_time_limit(name, value):
@@ -93,39 +100,12 @@ class NavierStokesVerification(om.ExternalCodeComp):
 
     def setup(self):
         n = self.options["num_nodes"]
-        self.add_input("c", val=np.ones(n), units="m", desc="mean chord (eq. 10)")
-        self.add_input("R", val=np.ones(n), units="m", desc="span of one wing (eq. 11)")
-        self.add_input("f", val=np.ones(n), units="Hz", desc="flapping frequency (eq. 14)")
-        self.add_input("Phi", val=np.ones(n), units="rad", desc="flapping amplitude (eq. 13)")
-        self.add_input("rho", val=np.ones(n), units="kg/m**3", desc="atmospheric density")
-        self.add_input("mu", val=np.ones(n), units="Pa*s", desc="dynamic viscosity")
-        self.add_input("U_ref", val=np.ones(n), units="m/s",
-                       desc="reference speed the coefficients are normalised on (eq. 9)")
-        self.add_input("mass", val=np.ones(n), units="kg", desc="vehicle mass")
-        self.add_input("g", val=np.ones(n), units="m/s**2", desc="gravitational acceleration")
-        self.add_input("CL", val=np.ones(n), units=None,
-                       desc="mean lift coefficient the sizing used (surrogate), for eq. 7")
-
-        self.add_output("CL_NS", val=np.zeros(n), units=None,
-                        desc="NS mean lift coefficient <L>/(0.5 rho U_ref^2 S), periods 2..n")
-        self.add_output("L_NS", val=np.zeros(n), units="N", desc="NS mean lift of one wing")
-        self.add_output("lift_to_weight_NS", val=np.zeros(n), units=None,
-                        desc="NS lift-to-weight ratio 2<L>_NS/(m g)")
-        self.add_output("CP_aero_flap_NS", val=np.zeros(n), units=None,
-                        desc="NS aerodynamic flap power coefficient <max(-M_phi dphi/dt,0)>/"
-                             "(0.5 rho U_ref^3 S), one wing")
-        self.add_output("CP_aero_pitch_NS", val=np.zeros(n), units=None,
-                        desc="NS aerodynamic pitch power coefficient <max(-M_alpha dalpha/dt,0)>/"
-                             "(0.5 rho U_ref^3 S), one wing")
-        self.add_output("CP_aero_NS", val=np.zeros(n), units=None,
-                        desc="sum of the positive flap and pitch power coefficients (eq. 18)")
-        self.add_output("P_aero_NS", val=np.zeros(n), units="W",
-                        desc="NS mean positive aerodynamic power of one wing (eq. 16-18)")
-        self.add_output("cycle_change_CL_NS", val=np.zeros(n), units=None,
-                        desc="relative change of the period-mean CL from the last period but one "
-                             "to the last (convergence measure)")
-        self.add_output("CL_diff_pct", val=np.zeros(n), units=None,
-                        desc="(CL_NS - CL)/CL_NS x 100, the paper's eq. 7")
+        for name in ("c", "R", "f", "Phi", "rho", "mu", "U_ref", "g"):
+            add_input(self, name, n, 1.0)
+        add_input(self, "mass", n)
+        add_input(self, "CL", n, 1.0, desc_suffix="the sizing's (surrogate), for eq. 7")
+        for name in NS_OUTPUTS:
+            add_output(self, name, n, 0.0)
 
     def _settings(self):
         o = self.options
@@ -160,21 +140,9 @@ class NavierStokesVerification(om.ExternalCodeComp):
                                        f"must be positive and finite (lift_to_weight_NS)")
             case = self.case_dir(inputs, i)
             try:
-                write_case(design, case, st, n_procs=o["n_procs"])
-            except (ValueError, FileExistsError, CaseBusyError) as exc:
+                res = write_and_run(design, case, st, n_procs=o["n_procs"], run=partial(self._run_case, i=i))
+            except (ValueError, FileExistsError, CaseBusyError, OpenFOAMNotFoundError) as exc:
                 raise om.AnalysisError(f"{self.pathname}: node {i}: {exc}") from None
-            state, res, checked = check_results(case)
-            if res is None:
-                ok, why = openfoam_available()
-                if not ok:
-                    stale = f" (and its results are stale: {checked})" if state == "stale" else ""
-                    raise om.AnalysisError(f"{self.pathname}: node {i}: cannot run case {case}: "
-                                           f"{why}{stale}")
-                self._run_case(case, i)
-                res = finished_results(case)
-                if res is None:
-                    raise om.AnalysisError(f"{self.pathname}: node {i}: case {case} finished "
-                                           f"without a valid results file")
             if res.get("results_check") == "unverified-legacy":
                 issue_warning(f"node {i}: the results of case {case} were written before "
                               f"marsflap stored hashes and its force history is gone: they "
@@ -240,3 +208,8 @@ class NavierStokesVerification(om.ExternalCodeComp):
             raise om.AnalysisError(f"{self.pathname}: node {i}: Navier-Stokes case failed "
                                    f"({status.get('cause', 'see log')}): {cause} "
                                    f"[case {case}, log {status.get('log') or self.stderr}]") from None
+        res = finished_results(case)
+        if res is None:
+            raise om.AnalysisError(f"{self.pathname}: node {i}: case {case} finished without a valid "
+                                   f"results file")
+        return res
