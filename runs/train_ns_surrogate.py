@@ -39,20 +39,12 @@ from pathlib import Path
 
 os.environ.setdefault("OPENMDAO_REPORTS", "0")
 
-from marsflap.campaign.run_outputs import relative_path  # noqa: E402
-from marsflap.surrogate.build import train_model  # noqa: E402
-from marsflap.surrogate.dataset import Dataset  # noqa: E402
-from marsflap.campaign.database import AVERAGING, dataset_from_records, load_records  # noqa: E402
-from marsflap.campaign.designs import N_GRID  # noqa: E402
-from marsflap.campaign.training_report import PAPER, metrics_markdown, phase_metrics_markdown  # noqa: E402
-from marsflap.surrogate.registry import MODELS, OPTIONAL_MODELS  # noqa: E402
-from marsflap.campaign.mesh_correction import corrected_dataset  # noqa: E402
-from marsflap.surrogate.phase_model import records_phase_dataset, train_phase_model  # noqa: E402
+from marsflap.campaign.database import AVERAGING  # noqa: E402
+from marsflap.campaign.ns_training import train_ns_surrogate  # noqa: E402
+from marsflap.surrogate.registry import OPTIONAL_MODELS  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 DATASET = HERE / "results" / "ns_database" / "navier_stokes.csv"
-#: registered model each averaging window installs as
-INSTALL_AS = {"periods-2-n": "navier-stokes", "first-two-periods": "navier-stokes-first-two-periods"}
 
 
 def parse_args(argv=None):
@@ -82,70 +74,10 @@ def parse_args(argv=None):
 
 def main(argv=None):
     a = parse_args(argv)
-    ds = Dataset.load(a.dataset)
-    if a.averaging != "periods-2-n":
-        records = load_records(Path(a.dataset).parent)
-        if not records:
-            raise SystemExit(f"{Path(a.dataset).parent / 'cases'}: no per-case records to take the "
-                             f"{a.averaging} means from")
-        ds = dataset_from_records(records, name=f"{ds.name}_{a.averaging.replace('-', '_')}",
-                                  averaging=a.averaging)
-    if not ds.split or not ds.split.get("test_case_ids"):
-        raise SystemExit(f"{a.dataset}: the data set has no held-out cases (split); rebuild it with "
-                         f"marsflap.campaign.database.write_dataset")
-    a.phase = a.phase or a.phase_only
-    if a.phase_only and a.averaging != "periods-2-n":
-        raise SystemExit("--phase-only: the phase model is trained on the periods-2-n histories")
-    if a.install and not a.phase_only and bool(a.mesh_correction) != bool(a.phase):
-        raise SystemExit("--install installs the uncorrected medium model, or with both --mesh-correction and "
-                         "--phase the v2 model ('navier-stokes-v2'); one of the two alone goes to --out")
-    if a.install and ds.n_cases != N_GRID:
-        raise SystemExit(f"--install refused: {a.dataset} holds {ds.n_cases} of the {N_GRID} grid "
-                         f"cases; the NS model ships only from the complete set (train into --out "
-                         f"and select it by path meanwhile)")
-    medium_source = dict(ds.source)           # the phase data set is corrected from the medium records once
-    if a.mesh_correction:
-        ds = corrected_dataset(ds, a.mesh_correction)
-    v2 = a.install and a.mesh_correction and a.phase
-    if v2 and a.averaging != "periods-2-n":
-        raise SystemExit("the v2 model is trained on the periods-2-n means")
-    out = ((OPTIONAL_MODELS[a.install_as] if v2 else MODELS[INSTALL_AS[a.averaging]]) if a.install
-           else Path(a.out).resolve())
-    if a.phase_only:
-        if not (out / "CL.json").exists():
-            raise SystemExit(f"--phase-only: {out} has no networks of the means (CL.json) to add the phase "
-                             "model to; train them first (without --phase-only)")
-        metrics = {}
-    else:
-        metrics = train_model(ds, out, n_members=a.members, progress=not a.no_progress,
-                              adam_steps=a.adam_steps, lbfgs_steps=a.lbfgs_steps)
-    if a.phase:
-        records = load_records(Path(a.dataset).parent)
-        phase_ds = records_phase_dataset(list(records.values()), f"{ds.name}_phase",
-                                         source={**medium_source, "kinematics": {"k_convention": "paper"}})
-        if a.install and phase_ds.n_cases != N_GRID:
-            raise SystemExit(f"--install refused: {phase_ds.n_cases} of the {N_GRID} grid records hold "
-                             "phase-binned histories; the v2 model ships only from all of them")
-        if a.mesh_correction:
-            phase_ds = corrected_dataset(phase_ds, a.mesh_correction, histories=True)
-        model = train_phase_model(phase_ds, out, n_members=a.members, progress=not a.no_progress,
-                                  adam_steps=a.adam_steps, lbfgs_steps=a.lbfgs_steps)
-        phase_metrics = model.manifest["metrics"]
-    else:
-        phase_metrics = None
-    summary = {"dataset": relative_path(a.dataset, HERE.parent), "n_cases": ds.n_cases,
-               "complete": ds.n_cases == N_GRID, "model_dir": relative_path(out, HERE.parent),
-               "installed": bool(a.install), "members": a.members, "averaging": a.averaging,
-               "adam_steps": a.adam_steps, "lbfgs_steps": a.lbfgs_steps,
-               "split": ds.split, "paper_test_eq7": PAPER,
-               "metrics": metrics}
-    summary["phase_metrics"] = phase_metrics
-    md = (metrics_markdown(metrics, ds) if metrics else
-          f"# Phase-resolved model added to {relative_path(out, HERE.parent)}\n\nFrom `{a.dataset}` "
-          f"({ds.n_cases} cases, {ds.source.get('label', '')}); the networks of the means are unchanged.\n")
-    if phase_metrics:
-        md += phase_metrics_markdown(phase_metrics["test"])
-    stem = "phase_" if a.phase_only else ""        # a phase-only run keeps the means' summary and metrics
+    try:
+        out, summary, md, stem = train_ns_surrogate(a, HERE.parent)
+    except ValueError as exc:
+        raise SystemExit(str(exc))
     (out / f"{stem}training_summary.json").write_text(json.dumps(summary, indent=1) + "\n")
     (out / f"{stem}metrics.md").write_text(md)
     if a.record:
@@ -156,9 +88,8 @@ def main(argv=None):
     print(md)
     print(f"model written to {out}" + ("" if a.install else
           f" (select it with surrogate='{out}'; not registered: the data set is "
-          f"{'complete' if ds.n_cases == N_GRID else 'partial'})"))
+          f"{'complete' if summary['complete'] else 'partial'})"))
     return 0
-
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -1,13 +1,15 @@
-"""runs/ns_kinematics_campaign.py: plan, run (resumable), fit, next, status and the one-command loop
+"""runs/ns_kinematics_campaign.py (marsflap.campaign.kinematics_campaign): plan, run (resumable), fit, next, status and the one-command loop
 on tiny inputs with the fake solver of tests/kinematics_fake.py (no OpenFOAM, no git)."""
 
 import json
+from types import SimpleNamespace
 
 import pytest
 from kinematics_fake import fake_ns_case_task
 from script_loader import load_script
 
 from marsflap.campaign import batch, records
+from marsflap.campaign import kinematics_campaign as kc
 from marsflap.campaign import kinematics_plan as kp
 
 TINY_FIT = ["--members", "2", "--adam-steps", "30", "--lbfgs-steps", "5"]
@@ -15,18 +17,18 @@ TINY_FIT = ["--members", "2", "--adam-steps", "30", "--lbfgs-steps", "5"]
 
 @pytest.fixture
 def campaign(tmp_path, monkeypatch):
-    mod = load_script("ns_kinematics_campaign")
-    monkeypatch.setattr(mod, "RESULTS", tmp_path / "results")
-    monkeypatch.setattr(mod, "OUT", tmp_path / "out")
-    monkeypatch.setattr(mod, "REFERENCE_LADDERS", tmp_path / "reference")
+    """The script's commands at tmp_path locations (the script itself only adds its paths and git)."""
+    script = load_script("ns_kinematics_campaign")
+    assert script.WHERE.results.name == "ns_kinematics"
+    where = kc.Locations(results=tmp_path / "results", out=tmp_path / "out", v2_records=script.WHERE.v2_records,
+                         correction=script.WHERE.correction, reference_ladders=tmp_path / "reference")
     calls = []
 
     def counting(*args):
         calls.append(args[2])
         return fake_ns_case_task(*args)
     monkeypatch.setattr(batch, "ns_case_task", counting)
-    mod.calls = calls
-    return mod
+    return SimpleNamespace(main=lambda argv: kc.main(argv, where), parse_args=kc.parse_args, calls=calls)
 
 
 def test_plan_run_resume_fit_next_status(campaign, tmp_path, capsys):
