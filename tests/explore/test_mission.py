@@ -28,6 +28,26 @@ def test_slsqp_optimum_is_no_heavier_than_any_grid_point():
     assert again.get_val("mass", units="kg")[0] == pytest.approx(res["gross_mass_kg"], rel=1e-8)
 
 
+def test_gross_mass_grid_scans_once_and_matches_closed_solves(monkeypatch):
+    """The grid's feasibility scan seeds the closing solve: one scan per grid (was two), same masses."""
+    from marsflap.groups import mission_scan, mission_sizing
+    from marsflap.explore import mission as mission_module
+    calls = []
+    real = mission_scan.find_fixed_point
+
+    def counting(*args, **kw):
+        calls.append(len(np.ravel(args[0]["m_payload"])))
+        return real(*args, **kw)
+    monkeypatch.setattr(mission_sizing, "find_fixed_point", counting)
+    monkeypatch.setattr(mission_module, "find_fixed_point", counting)
+    ARs, ks = np.linspace(2.0, 6.0, 3), np.linspace(0.2, 0.6, 3)
+    grid, _ = gross_mass_grid(PAYLOAD, TIME, ARs, ks, eta=ETA, **WHAT_IF)
+    assert len(calls) == 1 and np.any(np.isfinite(grid))
+    i, j = np.unravel_index(np.nanargmin(grid), grid.shape)
+    one = solve_mission(PAYLOAD, TIME, ARs[i], ks[j], eta=ETA, **WHAT_IF)
+    assert one.get_val("mass", units="kg")[0] == pytest.approx(grid[i, j], rel=1e-9)
+
+
 def test_actuator_doe_ranks_classes_and_records_infeasible_ones():
     # sourced class data: no class closes this mission; each is recorded with its message, none NaN silently
     sourced = actuator_doe(PAYLOAD, TIME, eta=ETA, classes=["bldc-gearbox", "piezo-bimorph"])

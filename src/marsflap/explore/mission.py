@@ -138,6 +138,8 @@ def gross_mass_grid(payload, flight_time, aspect_ratios, reduced_frequencies, et
         p2 = mission_problem(int(ok.sum()), actuator=actuator, **(options or {}))
         p2.setup()
         set_inputs(p2, sel)
+        p2.final_setup()
+        p2.model.mission.seed_scan(guess[ok])        # the scan above already found the fixed points
         p2.run_model()
         out[ok] = p2.get_val("mass", units="kg")
         extra["R_m"][ok] = p2.get_val("R", units="m")

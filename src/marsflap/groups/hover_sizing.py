@@ -208,7 +208,10 @@ class LiftBalanceLoop(om.Group):
         Newton solve then starts within ~0.1 % of the root and needs 2 iterations instead of 4-5
         (bench/results/newton_iterations.json), each of which evaluates the whole ensemble."""
         steps = self.options["guess_steps"]
-        if steps == 0:
+        # under complex step (check_partials/check_totals, method='cs') keep the explicit guess: the
+        # imaginary part of the state converges one Newton step behind the real part, and a refined
+        # guess lets Newton stop (real residual below atol) before it has (seen: 1e-7 in cs totals)
+        if steps == 0 or self.under_complex_step:
             return
         names = ["aspect_ratio", "reduced_frequency"] + kinematic_promotes(self.options)
         values = {k: np.real(inputs[f"lift_coefficient.{k}"]) for k in names}

@@ -100,9 +100,18 @@ class MissionSizing(MissionBudget):
                                               "pitch_actuated", "wing_mass_model", "samples_per_period",
                                               "power_model", "kinematics_inputs")}
 
+    @staticmethod
+    def _scan_key(vals):
+        return tuple((k, v.tobytes()) for k, v in sorted(vals.items()))
+
+    def seed_scan(self, guess):
+        """Use ``guess`` (kg per node, from a :func:`find_fixed_point` of the same inputs that the caller
+        already ran) as the scan's result for the current inputs, so the next solve does not scan again."""
+        self._scan_cache[self._scan_key(self.mission_inputs())] = np.asarray(guess, dtype=float).copy()
+
     def guess_nonlinear(self, inputs, outputs, residuals):
         vals = self.mission_inputs()           # find_fixed_point checks them: checked_inputs
-        key = tuple((k, v.tobytes()) for k, v in sorted(vals.items()))
+        key = self._scan_key(vals)
         if key not in self._scan_cache:
             if len(self._scan_cache) > 64:
                 self._scan_cache.clear()
