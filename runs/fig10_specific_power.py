@@ -3,7 +3,7 @@ vehicles against vehicle mass, for AR = 2, 4, 6 and k = 0.2, 0.4, 0.6, with hove
 reference points.
 
 Model: HoverVehicle over a log-spaced mass sweep from 1 g to 1 kg for each (AR, k) (inertial power from
-the casadi kinematics, aerodynamic power from the default's phase-resolved moments (navier-stokes-v2,
+the casadi kinematics, aerodynamic power from the default's phase-resolved moments (navier-stokes-v3,
 eq. 16-18); the title names the data).
 
 Reference points (body-mass-specific mechanical power in hover, Earth):

@@ -5,7 +5,7 @@ battery fraction mu = m_b/m goes from 0 to 1 (eq. 21, S_b = 500 kJ/kg, eps = 1),
 
 The idealised flexible wing has no inertial power (chordwise flexibility removes the inertial pitch
 power, a resonant root spring the inertial flap power; section 3.4), so its power is the aerodynamic
-power alone, here from the default's phase-resolved moments (navier-stokes-v2, eq. 16-18 per axis).  The paper's headline for these
+power alone, here from the default's phase-resolved moments (navier-stokes-v3, eq. 16-18 per axis).  The paper's headline for these
 cases: payloads approaching 1 kg (mu = 0) and flight times of the order of 100 min (mu = 1).
 
 Usage: python runs/fig11_flexible_endurance.py [--out out/fig11_flexible_endurance] [--quick] [--docs]
@@ -13,6 +13,7 @@ Writes fig11_flexible_endurance.png, fig11_specific_power.csv and fig11_flight_t
 """
 
 import os
+import textwrap
 from pathlib import Path
 
 os.environ.setdefault("OPENMDAO_REPORTS", "0")
@@ -53,8 +54,8 @@ def plot(path, a, b, AR=2.0, k=0.2, docs_dir=None):
     ax2.set_title(r"(b) payload vs flight time, $\mu = m_b/m$ from 0 to 1", fontsize=9)
     ax2.grid(True, which="both", lw=0.3)
     ax2.legend(fontsize=6, ncol=2)
-    fig.suptitle("Fig. 11 (eq. 16-18; aerodynamic power from the phase-resolved moments of "
-                 f"{model_label('default', 'CL')})", fontsize=9)
+    fig.suptitle(textwrap.fill("Fig. 11 (eq. 16-18; aerodynamic power from the phase-resolved moments of "
+                               f"{model_label('default', 'CL')})", 120), fontsize=9)
     return save_figure(fig, path, docs_dir)
 
 

@@ -4,7 +4,7 @@
 The design comes from HoverVehicle (sizing loop + power).  Inertial moments I_phi phi_ddot,
 I_alpha alpha_ddot and powers (eq. 15) come from the casadi kinematics
 (:mod:`marsflap.physics.inertial_power`).  The aerodynamic moments and powers come from the phase
-model of the sizing surrogate (``--phase-surrogate``, default the shipped navier-stokes-v2: the Fourier
+model of the sizing surrogate (``--phase-surrogate``, default the shipped navier-stokes-v3: the Fourier
 series of C_M,flap(t), C_M,pitch(t) learned from the NS histories, :mod:`marsflap.surrogate.phase_model`;
 'quasi-steady' gives the LOW FIDELITY blade-element histories), made dimensional with
 M_ref = rho U_ref^2 S c / 2; the aerodynamic power of an axis is -rate x M_aero, as in eq. 15-17

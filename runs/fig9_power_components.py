@@ -3,7 +3,7 @@ over the 36-case design space (Table 3: m = 1, 10, 100, 1000 g; AR = 2, 4, 6; k 
 
 One vectorised HoverVehicle run (36 designs): inertial flap / pitch power from the casadi kinematics
 (eq. 15-17, wing mass 2.7 % of the vehicle), aerodynamic flap / pitch power from the phase-resolved
-moments of the shipped default (navier-stokes-v2, power_model='eq16-18'; the title names the data).
+moments of the shipped default (navier-stokes-v3, power_model='eq16-18'; the title names the data).
 
 Usage: python runs/fig9_power_components.py [--out out/fig9_power_components] [--quick] [--docs]
 Writes fig9_power_components.png and fig9_power_components.csv to OUT.
