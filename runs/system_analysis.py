@@ -180,7 +180,7 @@ def main(argv=None):
 
     label = model_label("default", "CL")
     title = (f"Flight time against payload of random Mars flapping-wing designs (scrambled Sobol), mass budget of "
-             f"MissionBudget; surrogate: {label}\nunsourced mass-budget inputs (structure 15 %, torque density "
+             f"MissionBudget;\nsurrogate: {label}\nunsourced mass-budget inputs (structure 15 %, torque density "
              f"10 N m/kg, avionics power 0 W, the what-if actuator) are assumptions; payload = gross - battery - "
              f"wings - structure - actuators - avionics")
     plot(main_runs, dunne_runs, bracket, out / f"{NAME}.png", title, args.n_dunne)
