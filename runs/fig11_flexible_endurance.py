@@ -5,7 +5,7 @@ battery fraction mu = m_b/m goes from 0 to 1 (eq. 21, S_b = 500 kJ/kg, eps = 1),
 
 The idealised flexible wing has no inertial power (chordwise flexibility removes the inertial pitch
 power, a resonant root spring the inertial flap power; section 3.4), so its power is the aerodynamic
-power alone, here from the default's phase-resolved moments (navier-stokes-v2, eq. 16-18 per axis).  The paper's headline for these
+power alone, here from the default's phase-resolved moments (navier-stokes-v3, eq. 16-18 per axis).  The paper's headline for these
 cases: payloads approaching 1 kg (mu = 0) and flight times of the order of 100 min (mu = 1).
 
 Writes fig11_flexible_endurance.png, fig11_specific_power.csv and fig11_flight_time_payload.csv to OUT.

@@ -164,8 +164,8 @@ def plot_fig11(path, a, b, AR=2.0, k=0.2, docs_dir=None):
     ax2.set_title(r"(b) payload vs flight time, $\mu = m_b/m$ from 0 to 1", fontsize=9)
     ax2.grid(True, which="both", lw=0.3)
     ax2.legend(fontsize=6, ncol=2)
-    fig.suptitle("Fig. 11 (eq. 16-18; aerodynamic power from the phase-resolved moments of "
-                 f"{model_label('default', 'CL')})", fontsize=9)
+    fig.suptitle(textwrap.fill("Fig. 11 (eq. 16-18; aerodynamic power from the phase-resolved moments of "
+                               f"{model_label('default', 'CL')})", 120), fontsize=9)
     return save_figure(fig, path, docs_dir)
 
 
