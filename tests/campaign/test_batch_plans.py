@@ -57,7 +57,8 @@ def test_read_back_of_a_plan_creates_nothing(tmp_path, bad):
 
 
 def test_results_are_recorded_without_non_finite_numbers():
-    res = batch._finite({"CL_mean": 1.2, "lift_to_weight": math.nan, "x": math.inf, "log": "...", "n": 3})
+    from marsflap.cfd.write_and_run import finite_results           # the one write-then-run step's
+    res = finite_results({"CL_mean": 1.2, "lift_to_weight": math.nan, "x": math.inf, "log": "...", "n": 3})
     assert res == {"CL_mean": 1.2, "n": 3}
 
 

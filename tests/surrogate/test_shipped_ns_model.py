@@ -131,4 +131,7 @@ def test_the_label_states_the_measured_accuracy_against_a_finer_mesh():
     from marsflap.surrogate.registry import describe
     text = describe("navier-stokes")
     assert "below the fine mesh at 8 of the 9 corners and centre" in text and "box_gci.md" in text
-    assert "accuracy" not in describe("quasi-steady")
+    # the low-fidelity model states its distance to the NS data as its accuracy, no finer-mesh claim
+    qs = describe("quasi-steady")
+    assert "accuracy: low-fidelity model: rms difference to marsflap's medium-mesh NS data" in qs
+    assert "fine mesh" not in qs

@@ -21,7 +21,7 @@ from marsflap.cfd import __all__  # noqa: E402,F401
 #: importing cfd's would run the command)
 SUBMODULES = ("case", "design", "runner", "reader", "plots", "cli", "testing", "integrity",
               "openfoam_env", "processes", "progress", "signals", "status", "tool_runs", "json_files",
-              "locks", "settings", "mesh_layout", "dictionaries", "wing_kinematics")
+              "locks", "settings", "mesh_layout", "dictionaries", "wing_kinematics", "write_and_run")
 
 for _name in SUBMODULES:
     _module = importlib.import_module(f"marsflap.cfd.{_name}")
