@@ -8,7 +8,6 @@ import math
 
 import pytest
 
-from marsflap.campaign import batch
 from marsflap.campaign.batch import Case, recorded, run_batch
 from marsflap.campaign.designs import designs_from_cases
 from marsflap.cfd.settings import RunSettings
