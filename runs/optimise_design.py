@@ -15,6 +15,10 @@ finite differences.
 
 Writes summary.json, pareto.csv, pareto.png and landscape.png under OUT (default out/optimise_design).
 Exits 1 if an optimum and the grid disagree.
+
+--kinematics (issue 22, item 3): the three problems of explore.optimisation_study.kinematics_optimisation_study
+(min <P*> rigid and flexible, max flight time at the payload) over (AR, k, A, delta, M_tip) at --masses against
+the paper's kinematics; writes summary.json, table.csv, table.md and kinematics_gains.png.
 """
 
 import argparse
@@ -27,7 +31,8 @@ import numpy as np  # noqa: E402
 
 from marsflap.cli_arguments import parse_mass  # noqa: E402
 from marsflap.explore.design_plots import plot_landscape, plot_pareto  # noqa: E402
-from marsflap.explore.optimisation_study import optimisation_study  # noqa: E402
+from marsflap.explore.optimisation_study import (kinematics_optimisation_study, optimisation_study,  # noqa: E402
+                                                 write_kinematics_outputs)
 from marsflap.campaign.run_outputs import machine_info, output_dir, write_csv, write_json  # noqa: E402
 
 
@@ -45,6 +50,11 @@ def parse_args(argv=None):
     p.add_argument("--pareto-points", type=int, default=9, help="required payloads on the front (>= 2)")
     p.add_argument("--reduced", action="store_true", help="grid 9, 3 Pareto points (tests)")
     p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--kinematics", action="store_true", help="issue 22: also choose A and delta (five-input model)")
+    p.add_argument("--masses", type=lambda t: [parse_mass(v) for v in t.split(",")], default=[1e-3, 1e-2, 0.1, 1.0],
+                   help="with --kinematics: comma-separated masses (default 1g,10g,100g,1kg)")
+    p.add_argument("--surrogate", default="quasi-steady-kinematics", help="with --kinematics: a five-input model")
+    p.add_argument("--span-factor", type=float, default=1.5, help="with --kinematics: span limit / the paper design's")
     p.add_argument("--out", default=None)
     a = p.parse_args(argv)
     if a.reduced:
@@ -61,6 +71,14 @@ def parse_args(argv=None):
 def main(argv=None):
     a = parse_args(argv)
     out = output_dir("optimise_design", a.out)
+    if a.kinematics:
+        study = kinematics_optimisation_study(
+            a.masses, a.surrogate, a.payload_fraction, 0.3 if a.max_local_mach is None else a.max_local_mach,
+            a.span_factor, drivers=("SLSQP", "IPOPT") if a.driver == "both" else (a.driver,),
+            grid=(3, 3, 3, 3) if a.reduced else (5, 3, 5, 5), progress=not a.no_progress)
+        study["settings"]["machine"] = machine_info()
+        print("\n".join(str(p) for p in write_kinematics_outputs(study, out)))
+        return 0 if all(r["success"] and r["grid_agrees"] for r in study["rows"]) else 1
     m = a.mass
     summary, front, plots, all_agree = optimisation_study(
         m, a.payload_fraction, a.free_mach, a.max_local_mach, a.inertia, a.driver, a.grid, a.pareto_points,

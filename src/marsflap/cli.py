@@ -195,6 +195,10 @@ def build_parser():
     opt.add_argument("--inertia", default="paper", choices=["paper", "rigid-body"], help="inertial power model")
     opt.add_argument("--driver", default="SLSQP", choices=["SLSQP", "IPOPT"],
                      help="ScipyOptimizeDriver SLSQP (default) or IPOPT through casadi")
+    opt.add_argument("--free-kinematics", action="store_true",
+                     help="also choose the pitch amplitude A (25-65 deg) and the rotation shape delta (0.5-5) of "
+                          "eq. 4, within the surrogate's training domain; needs a five-input model, e.g. "
+                          "--surrogate quasi-steady-kinematics (LOW FIDELITY)")
     opt.add_argument("--surrogate", default="default", help="surrogate model (as for size)")
     opt.add_argument("--json", action="store_true", help="print one JSON object (with the binding constraints)")
     opt.set_defaults(func=_optimise)

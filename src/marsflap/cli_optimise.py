@@ -1,4 +1,5 @@
-"""``marsflap optimise``: choose AR, k and the tip Mach number of a vehicle of given mass
+"""``marsflap optimise``: choose AR, k and the tip Mach number (with ``--free-kinematics`` also the pitch
+amplitude A and delta of eq. 4) of a vehicle of given mass
 (:func:`marsflap.explore.optimise.run_design`), and the rows of the active limits, each with the flag
 that moves it (:data:`LIMIT_FLAGS`, shared with ``marsflap mission --optimise``)."""
 
@@ -36,11 +37,13 @@ def _optimise(args):
     design = build_design_problem(args.mass, objective, payload=args.payload, free_mach=not args.fixed_mach,
                                   flexible=args.flexible, re_max=args.re_max, mach_max=args.mach_max,
                                   driver=args.driver, surrogate=args.surrogate, max_local_mach=args.max_local_mach,
-                                  inertia=args.inertia, max_span=args.max_span, frequency_range=freq)
+                                  inertia=args.inertia, max_span=args.max_span, frequency_range=freq,
+                                  free_kinematics=args.free_kinematics)
     res = run_design(design)
     res["surrogate"] = describe(args.surrogate)
     res["objective"] = objective
     res["tip_mach"] = "fixed (the paper's equality)" if args.fixed_mach else f"free, <= {args.mach_max:g}"
+    res["kinematics"] = "free (A, delta chosen)" if args.free_kinematics else "the paper's (A 45 deg, delta 2)"
     for b in res["binding"]:
         b["flag"] = LIMIT_FLAGS.get((b["name"], b["side"]))
     if args.json:
@@ -53,6 +56,8 @@ def _optimise(args):
                           f"({res['iterations']} iterations)"),
             ("tip Mach number M_max", f"{res['mach_max']:.4g} ({res['tip_mach']})"),
             ("aspect ratio AR", f"{res['aspect_ratio']:.4g}"), ("reduced frequency k", f"{res['reduced_frequency']:.4g}"),
+            ("pitch amplitude A, rotation shape delta",
+             f"{res['pitch_amplitude_deg']:.4g} deg, {res['delta']:.4g} ({res['kinematics']})"),
             ("Reynolds number Re", f"{res['Re']:.5g}"), ("wing span R", f"{res['R_m'] * 100:.4g} cm"),
             ("flapping frequency f", f"{res['f_Hz']:.4g} Hz"), ("flapping amplitude Phi", f"{res['Phi_deg']:.4g} deg"),
             ("local Mach number, max over wing and cycle", f"{res['local_mach_max']:.4g}"),

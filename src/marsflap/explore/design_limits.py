@@ -29,6 +29,40 @@ def training_domain(surrogate="default", k_convention="paper"):
     return registry.training_domain(surrogate, "CL", k_convention)
 
 
+#: the kinematic design variables of eq. 4 (issue 22): the pitch amplitude A (rad) and the rotation shape delta
+KINEMATIC_DESIGN_VARIABLES = ("pitch_amplitude", "delta")
+
+
+def kinematics_design_bounds(surrogate="default"):
+    """The bounds {pitch_amplitude (rad), delta} of free kinematics: the variable table's ranges (A in
+    [25, 65] deg, delta in [0.5, 5]; issue 22) intersected with the training domain of the <CL> network of
+    ``surrogate``.  A model whose networks take only (AR, k, Re) is refused (:func:`check_kinematic_surrogate`)."""
+    from ..variables import VARIABLES
+    check_kinematic_surrogate(surrogate)
+    dom = registry.training_domain(surrogate, "CL")
+    out = {}
+    for name in KINEMATIC_DESIGN_VARIABLES:
+        v = VARIABLES[name]
+        lo, hi = max(v.low, dom[name][0]), min(v.high, dom[name][1])
+        if not lo < hi:
+            raise ValueError(f"the {name} range of the variable table [{v.low:g}, {v.high:g}] and the training domain "
+                             f"of surrogate {surrogate!r} [{dom[name][0]:g}, {dom[name][1]:g}] do not overlap")
+        out[name] = (float(lo), float(hi))
+    return out
+
+
+def check_kinematic_surrogate(surrogate="default"):
+    """Raise ValueError unless the <CL> network of ``surrogate`` takes the pitch amplitude and delta of eq. 4
+    (a five-input model); the message names the registered five-input models and their fidelity."""
+    if registry.takes_kinematics(registry.load_ensemble(surrogate, "CL")):
+        return
+    five = registry.kinematic_models()
+    names = ", ".join(f"{n!r} ({'LOW FIDELITY, quasi-steady' if 'quasi' in n else 'Navier-Stokes'})" for n in five)
+    raise ValueError(f"surrogate = {surrogate!r} takes only (AR, k, Re): it cannot choose the pitch amplitude A and "
+                     f"delta of eq. 4 (free kinematics need a five-input model: {names or 'none is registered'}; "
+                     "the five-input NS model does not exist yet)")
+
+
 def _check_max_local_mach(max_local_mach):
     if max_local_mach is not None and not (np.isfinite(max_local_mach) and 0.0 < max_local_mach < 1.0):
         raise ValueError(f"max_local_mach = {max_local_mach!r} must be a finite number in (0, 1), or None for "
@@ -86,15 +120,24 @@ def add_constraints(model, constraints):
 
 
 
-def make_driver(driver="SLSQP", tol=1e-8, maxiter=200):
+#: IPOPT's acceptable-level stop for the problems with free kinematics (issue 22): with A and delta free its
+#: scaled dual infeasibility stalls near 5e-5 while the objective has stopped changing (seen at 10 g: 8.8619668
+#: from iteration ~14 on, then 'Maximum_Iterations_Exceeded' after hundreds more; probably kinks of the
+#: positive-part power means at the time samples), so it stops once the objective changes by less than 1e-9
+#: (relative) for 5 iterations with the dual infeasibility below 1e-3 ('Solved_To_Acceptable_Level')
+IPOPT_ACCEPTABLE = {"acceptable_tol": 1e-3, "acceptable_obj_change_tol": 1e-9, "acceptable_iter": 5}
+
+
+def make_driver(driver="SLSQP", tol=1e-8, maxiter=200, ipopt_options=None):
     """The optimisation driver by name: OpenMDAO's ScipyOptimizeDriver with SLSQP, or IPOPT through casadi
-    (:class:`marsflap.explore.ipopt_driver.CasadiIpoptDriver`); an unknown name is an error naming both."""
+    (:class:`marsflap.explore.ipopt_driver.CasadiIpoptDriver`, with ``ipopt_options``); an unknown name is an
+    error naming both."""
     import openmdao.api as om
     if driver == "SLSQP":
         return om.ScipyOptimizeDriver(optimizer="SLSQP", tol=tol, maxiter=maxiter, disp=False)
     if driver == "IPOPT":
         from .ipopt_driver import CasadiIpoptDriver
-        return CasadiIpoptDriver(tol=tol, maxiter=maxiter)
+        return CasadiIpoptDriver(tol=tol, maxiter=maxiter, ipopt_options=dict(ipopt_options or {}))
     raise ValueError(f"driver = {driver!r} is unknown; allowed: 'SLSQP', 'IPOPT'")
 
 
@@ -118,6 +161,10 @@ LIMIT_LABELS = {
     ("aspect_ratio", "upper"): "AR at the training domain's upper end",
     ("reduced_frequency", "lower"): "k at the training domain's lower end",
     ("reduced_frequency", "upper"): "k at the training domain's upper end",
+    ("pitch_amplitude", "lower"): "pitch amplitude A at its lower bound (table range / training domain)",
+    ("pitch_amplitude", "upper"): "pitch amplitude A at its upper bound (table range / training domain)",
+    ("delta", "lower"): "rotation shape delta at its lower bound (table range / training domain)",
+    ("delta", "upper"): "rotation shape delta at its upper bound (table range / training domain)",
     ("battery_fraction", "upper"): "battery fraction at 1",
     ("battery_fraction", "lower"): "battery fraction at 0",
     ("payload", "lower"): "payload at its requirement",

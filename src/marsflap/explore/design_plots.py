@@ -281,3 +281,51 @@ def write_fig10(out, data, docs_dir=None):
     ax.set_title(textwrap.fill("Fig. 10: specific power, eq. 16-18 (aero part: phase-resolved moments of "
                                f"{model_label('default', 'CL')})", 90), fontsize=8)
     return save_figure(fig, out / "fig10_specific_power.png", docs_dir)
+
+
+def plot_kinematics_gains(rows, path, label):
+    """Issue 22, item 3: the power saving (rigid and flexible wings) and the flight-time gain of the optimised
+    kinematics over the paper's (A 45 deg, delta 2; M_tip 0.1 and free tip speed) against the mass, from the
+    rows of :func:`marsflap.explore.optimisation_study.kinematics_optimisation_study`; ``label``: the
+    fidelity label (in the title: a low-fidelity number says so)."""
+    plt = pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
+    panels = ((axes[0], "power_saving", ("rigid_power", "flexible_power"), "specific power saving [%]"),
+              (axes[1], "flight_time_gain", ("flight_time",), "flight-time gain [%]"))
+    for ax, what, problems, ylabel in panels:
+        for prob, marker in zip(problems, "os"):
+            sel = [r for r in rows if r["problem"] == prob]
+            if not sel:
+                continue
+            m = [r["mass_kg"] * 1e3 for r in sel]
+            for ref, ls in (("paper_mach_0.1", "-"), ("paper_free_tip", "--")):
+                ax.plot(m, [r[f"{what}_vs_{ref}_pct"] for r in sel], marker=marker, ls=ls,
+                        label=f"{prob.replace('_', ' ')} vs paper kinematics, "
+                              f"{'M_tip 0.1' if ref.endswith('0.1') else 'free tip speed'}")
+        ax.set_xscale("log")
+        ax.set_xlabel("vehicle mass [g]")
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=6)
+    fig.suptitle("\n".join(textwrap.wrap("Optimised kinematics (AR, k, A, delta, M_tip) on Mars: " + label, 130)),
+                 fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def kinematics_table(rows, label):
+    """The markdown table of :func:`plot_kinematics_gains`'s rows, every number under ``label``."""
+    head = ("| mass | problem | AR | k | M_tip | A [deg] | delta | <P*> [W/kg] | saving vs M 0.1 | saving vs free tip "
+            "| t_f gain vs M 0.1 | t_f gain vs free tip | binding at the optimum | grid check |")
+    lines = [f"All numbers: {label}.", "", head, "|" + "---|" * 14]
+    for r in rows:
+        lines.append(f"| {r['mass_kg'] * 1e3:g} g | {r['problem']} | {r['aspect_ratio']:.3g} | "
+                     f"{r['reduced_frequency']:.3g} | {r['mach_max']:.3g} | {r['pitch_amplitude_deg']:.3g} | "
+                     f"{r['delta']:.3g} | {r['P_specific_W_per_kg']:.4g} | "
+                     f"{r['power_saving_vs_paper_mach_0.1_pct']:.1f} % | {r['power_saving_vs_paper_free_tip_pct']:.1f} % | "
+                     f"{r['flight_time_gain_vs_paper_mach_0.1_pct']:.1f} % | "
+                     f"{r['flight_time_gain_vs_paper_free_tip_pct']:.1f} % | {r['binding']} | "
+                     f"{'agrees' if r['grid_agrees'] else 'DISAGREES'} ({r['grid_relative_difference']:+.1e}) |")
+    return "\n".join(lines)

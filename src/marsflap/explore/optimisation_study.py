@@ -83,3 +83,127 @@ def optimisation_study(mass, payload_fraction=0.3, free_mach=False, max_local_ma
     summary["all_agree"] = bool(all_agree)
     return summary, front, {"grid_sp": grid_sp, "best_sp": best_sp,
                             "cloud": (cloud_payload, cloud_tf, nd)}, all_agree
+
+
+# ---- issue 22, item 3: optimised kinematics against the paper's -----------------------------------------
+#: the masses (kg) of issue 22's kinematics optimisation
+KINEMATICS_STUDY_MASSES = (0.001, 0.01, 0.1, 1.0)
+#: its three problems: key -> (objective of build_design_problem, flexible)
+KINEMATICS_PROBLEMS = {"rigid_power": ("specific_power", False), "flexible_power": ("specific_power", True),
+                       "flight_time": ("flight_time", False)}
+#: the references, both at the paper's A = 45 deg and delta = 2 with AR and k optimised: the tip Mach number
+#: at the paper's 0.1 (eq. 8 as an equality), and free in (MACH_MIN_DEFAULT, 0.1)
+KINEMATICS_BASELINES = {"paper_mach_0.1": False, "paper_free_tip": True}
+
+
+def fidelity_label(surrogate):
+    """'LOW FIDELITY (quasi-steady; band: ...)' for a low-fidelity model, with its stated rms difference to
+    the NS data (registry.LOW_FIDELITY_ERROR), else the model's description (registry.describe)."""
+    from ..surrogate import registry
+    if registry._trained_on(surrogate).get("dataset") in registry.LOW_FIDELITY_ERROR["datasets"]:
+        band = ", ".join(f"{q} +-{v:.1f} %" for q, v in registry.LOW_FIDELITY_ERROR["rms_pct"].items())
+        return f"LOW FIDELITY (quasi-steady model '{surrogate}'; band per coefficient: {band}, its rms difference to NS)"
+    return registry.describe(surrogate)
+
+
+def _kinematics_row(mass, key, objective, flexible, opt, refs, grid_cmp, drivers):
+    """One table row of :func:`kinematics_optimisation_study`: the optimum of the first driver, its saving in
+    power (``'<P*>'``, the problem's power) and gain in flight time over each reference, its binding limits."""
+    from .design_limits import format_binding
+    o = opt[drivers[0]]
+    p_key = "P_flexible_specific_W_per_kg" if flexible else "P_specific_W_per_kg"
+    t_key = "flight_time_flexible_min" if flexible else "flight_time_min"
+    row = {"mass_kg": mass, "problem": key, "objective": objective, "flexible": flexible,
+           **{k: o[k] for k in ("aspect_ratio", "reduced_frequency", "mach_max", "pitch_amplitude_deg", "delta",
+                                "Re", "Phi_deg", "R_m", "f_Hz", "local_mach_max", "battery_fraction")},
+           "P_specific_W_per_kg": o[p_key], "flight_time_min": o[t_key], "binding": format_binding(o["binding"]),
+           "success": all(opt[d]["success"] for d in drivers), "grid_agrees": grid_cmp["agree"],
+           "grid_relative_difference": grid_cmp["relative_difference"]}
+    if len(drivers) > 1:
+        row["drivers_relative_difference"] = (opt[drivers[1]][p_key] - o[p_key]) / o[p_key]
+    for name, ref in refs.items():
+        row[f"P_specific_{name}_W_per_kg"] = ref[p_key]
+        row[f"flight_time_{name}_min"] = ref[t_key]
+        row[f"power_saving_vs_{name}_pct"] = 100.0 * (1.0 - o[p_key] / ref[p_key])
+        row[f"flight_time_gain_vs_{name}_pct"] = 100.0 * (o[t_key] / ref[t_key] - 1.0)
+        row[f"binding_{name}"] = format_binding(ref["binding"])
+    return row
+
+
+def kinematics_optimisation_study(masses=KINEMATICS_STUDY_MASSES, surrogate="quasi-steady-kinematics",
+                                  payload_fraction=0.3, max_local_mach=0.3, span_factor=1.5, mach_max=0.1,
+                                  drivers=("SLSQP", "IPOPT"), grid=(5, 3, 5, 5), problems=tuple(KINEMATICS_PROBLEMS),
+                                  tol=1e-8, progress=True):
+    """Issue 22, item 3: at each mass (kg) the problems of :data:`KINEMATICS_PROBLEMS` (minimum specific
+    power, rigid wings; the same with the idealised flexible wing, eta = 1; maximum flight time, eq. 21,
+    at the payload ``payload_fraction`` x m) over (AR, k, A, delta, M_tip), by each of ``drivers`` on
+    analytic totals (:func:`~marsflap.explore.optimise.build_design_problem` with ``free_kinematics`` and
+    ``free_mach``), against :data:`KINEMATICS_BASELINES` (the paper's kinematics with AR and k optimised,
+    M_tip 0.1 and free), each optimum checked against a coarse AR x k x A x delta grid (``grid`` levels,
+    the lowest feasible tip Mach number at each point: :func:`~marsflap.explore.grid_check.brute_force`).
+
+    Constraints of every run: Re <= 10^4 and the training domain, Phi <= 90 deg, the cycle-maximum local
+    Mach number <= ``max_local_mach``, the tip Mach number <= ``mach_max``, and the span R <= ``span_factor``
+    x the span of the paper's design at that mass (paper kinematics, M_tip = ``mach_max``, rigid minimum
+    power): without a span limit a free tip speed keeps slowing down to its numerical floor.
+
+    Returns {'label': fidelity label, 'rows': one dict per mass and problem (:func:`_kinematics_row`),
+    'runs': every summary, 'settings'}."""
+    from .design_limits import MACH_MIN_DEFAULT
+    drivers = tuple(drivers)
+    bad = [p for p in problems if p not in KINEMATICS_PROBLEMS]
+    if bad or not drivers or not (span_factor is None or span_factor > 0):
+        raise ValueError(f"problems {bad} unknown (allowed: {', '.join(KINEMATICS_PROBLEMS)}), drivers = {drivers!r} "
+                         f"must name one or more, span_factor = {span_factor!r} must be positive or None")
+    n_ar, n_k, n_a, n_d = grid
+    label = fidelity_label(surrogate)
+    rows, runs = [], []
+    common = dict(surrogate=surrogate, max_local_mach=max_local_mach, mach_max=mach_max, tol=tol)
+    for m in masses:
+        paper = run_design(build_design_problem(m, "specific_power", free_mach=False, **common))
+        span = None if span_factor is None else span_factor * paper["R_m"]
+        for key in problems:
+            objective, flexible = KINEMATICS_PROBLEMS[key]
+            payload = payload_fraction * m if objective == "flight_time" else None
+            kw = dict(common, payload=payload, flexible=flexible, max_span=span)
+            refs = {name: run_design(build_design_problem(m, objective, free_mach=free, **kw), restarts=2)
+                    for name, free in KINEMATICS_BASELINES.items()}
+            opt = {d: run_design(build_design_problem(m, objective, free_mach=True, free_kinematics=True, driver=d,
+                                                      **kw), restarts=2) for d in drivers}
+            best, _, grid_s = brute_force(m, objective, payload, n_ar=n_ar, n_k=n_k, flexible=flexible,
+                                          surrogate=surrogate, max_local_mach=max_local_mach, max_span=span,
+                                          mach_bounds=(MACH_MIN_DEFAULT, mach_max), n_pitch_amplitude=n_a, n_delta=n_d)
+            cmp = compare_with_grid(opt[drivers[0]], best, objective, flexible)
+            row = _kinematics_row(m, key, objective, flexible, opt, refs, cmp, drivers)
+            row["max_span_m"], row["grid_wall_s"] = span, grid_s
+            rows.append(row)
+            runs.append({"mass_kg": m, "problem": key, "optima": opt, "references": refs, "grid_best": best,
+                         "comparison_with_grid": cmp})
+            if progress:
+                print(f"[{label.split(' (')[0]}] m {m * 1e3:g} g {key:14s}: AR {row['aspect_ratio']:.3g} k "
+                      f"{row['reduced_frequency']:.3g} M {row['mach_max']:.3g} A {row['pitch_amplitude_deg']:.3g} deg "
+                      f"delta {row['delta']:.3g}: P* {row['P_specific_W_per_kg']:.4g} W/kg, saving "
+                      f"{row['power_saving_vs_paper_mach_0.1_pct']:.1f} % (vs M 0.1) / "
+                      f"{row['power_saving_vs_paper_free_tip_pct']:.1f} % (vs free tip); grid "
+                      f"{'agrees' if cmp['agree'] else 'DISAGREES'}; binding: {row['binding']}", flush=True)
+    settings = {"masses_kg": list(masses), "surrogate": surrogate, "payload_fraction": payload_fraction,
+                "max_local_mach": max_local_mach, "span_factor": span_factor, "mach_max": mach_max,
+                "mach_min": MACH_MIN_DEFAULT, "drivers": list(drivers), "grid_levels_AR_k_A_delta": list(grid),
+                "re_max": RE_MAX_DEFAULT, "phi_max_deg": 90.0, "problems": list(problems)}
+    return {"label": label, "rows": rows, "runs": runs, "settings": settings}
+
+
+def write_kinematics_outputs(study, out):
+    """Write a :func:`kinematics_optimisation_study` under the folder ``out``: summary.json (settings, label,
+    rows, every run), table.csv and table.md (the rows, every number under the fidelity label) and
+    kinematics_gains.png (:func:`~marsflap.explore.design_plots.plot_kinematics_gains`).  Returns the paths."""
+    from pathlib import Path
+    from ..campaign.run_outputs import write_csv, write_json
+    from .design_plots import kinematics_table, plot_kinematics_gains
+    out = Path(out)
+    rows, label = study["rows"], study["label"]
+    write_json(out / "summary.json", study)
+    write_csv(out / "table.csv", {k: [r.get(k) for r in rows] for k in rows[0]} | {"fidelity": [label] * len(rows)})
+    (out / "table.md").write_text(kinematics_table(rows, label) + "\n")
+    plot_kinematics_gains(rows, out / "kinematics_gains.png", label)
+    return [out / n for n in ("summary.json", "table.csv", "table.md", "kinematics_gains.png")]

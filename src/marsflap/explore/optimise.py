@@ -41,9 +41,10 @@ import time
 import numpy as np
 import openmdao.api as om
 
-from .design_limits import (MACH_LIMIT_DEFAULT, MACH_MIN_DEFAULT, PHI_MAX_DEG_DEFAULT, RE_MAX_DEFAULT,
-                            _check_max_local_mach, _check_span_frequency, _value, active_constraints, add_constraints,
-                            design_constraints, mach_design_bounds, make_driver, training_domain)
+from .design_limits import (IPOPT_ACCEPTABLE, MACH_LIMIT_DEFAULT, MACH_MIN_DEFAULT, PHI_MAX_DEG_DEFAULT,
+                            RE_MAX_DEFAULT, _check_max_local_mach, _check_span_frequency, _value, active_constraints, add_constraints,
+                            design_constraints, kinematics_design_bounds, mach_design_bounds, make_driver,
+                            training_domain)
 from .doe import vehicle_problem
 
 OBJECTIVES = ("specific_power", "flight_time")
@@ -90,13 +91,14 @@ class DesignProblem:
     constraints: dict = dataclasses.field(default_factory=dict)
     max_span: float | None = None
     frequency_range: tuple | None = None
+    free_kinematics: bool = False
 
 
 def build_design_problem(mass, objective="specific_power", payload=None, free_mach=False, flexible=False,
                          re_max=RE_MAX_DEFAULT, phi_max_deg=PHI_MAX_DEG_DEFAULT, mach_bounds=None,
                          mach_max=MACH_LIMIT_DEFAULT, driver="SLSQP", x0=None, surrogate="default", tol=1e-9,
                          maxiter=100, k_convention="paper", name=None, max_local_mach=None, inertia="paper",
-                         max_span=None, frequency_range=None):
+                         max_span=None, frequency_range=None, free_kinematics=False):
     """A :class:`DesignProblem`: the set-up Problem that sizes the vehicle of ``mass`` (kg) for the
     objective, and its settings; run it with :func:`run_design` (or ``.problem.run_driver()``).
 
@@ -109,6 +111,13 @@ def build_design_problem(mass, objective="specific_power", payload=None, free_ma
     bound on the wing span R (m, one wing root to tip; None: none); ``frequency_range``: (low, high)
     bounds on the flapping frequency f (Hz; either None).  ``inertia``: the inertial power model of the
     vehicle ('paper' or 'rigid-body').
+
+    ``free_kinematics`` (issue 22): the pitch amplitude ``pitch_amplitude`` (A of eq. 4, rad) and the
+    rotation shape ``delta`` are design variables too, bounded by the variable table's ranges intersected
+    with the surrogate's training domain (:func:`~marsflap.explore.design_limits.kinematics_design_bounds`),
+    started at the paper's 45 deg and 2 (or ``x0``); the vehicle is built with ``kinematics_inputs=True``
+    (exact partials of A and delta through the networks and the power).  A three-input surrogate (every
+    NS model so far) is refused with a ValueError naming the five-input models.
     """
     if free_mach:
         mach_bounds = mach_design_bounds(mach_max, mach_bounds)
@@ -117,15 +126,19 @@ def build_design_problem(mass, objective="specific_power", payload=None, free_ma
     _check(mass, objective, payload, re_max, phi_max_deg, mach_bounds)
     _check_max_local_mach(max_local_mach)
     _check_span_frequency(max_span, frequency_range)
+    kin_bounds = kinematics_design_bounds(surrogate) if free_kinematics else {}
     dom = training_domain(surrogate, k_convention)
     prob = vehicle_problem(1, model="vehicle", domain_check="ignore", surrogate=surrogate,
-                           k_convention=k_convention, name=name, inertia=inertia)
+                           k_convention=k_convention, name=name, inertia=inertia,
+                           **({"kinematics_inputs": True} if free_kinematics else {}))
     m = prob.model
     m.add_design_var("aspect_ratio", lower=dom["aspect_ratio"][0], upper=dom["aspect_ratio"][1], ref=4.0)
     m.add_design_var("reduced_frequency", lower=dom["reduced_frequency"][0], upper=dom["reduced_frequency"][1],
                      ref=0.4)
     if free_mach:
         m.add_design_var("mach_max", lower=mach_bounds[0], upper=mach_bounds[1], ref=0.1)
+    for key, (lo, hi) in kin_bounds.items():
+        m.add_design_var(key, lower=lo, upper=hi, ref=1.0 if key == "pitch_amplitude" else 2.0)
     cons = design_constraints(dom, re_max, phi_max_deg, max_local_mach, max_span, frequency_range)
     add_constraints(m, cons)
     if objective == "specific_power":
@@ -135,7 +148,7 @@ def build_design_problem(mass, objective="specific_power", payload=None, free_ma
         m.add_constraint("payload", lower=payload, units="kg", ref=max(mass, 1e-12))
         cons["payload"] = (payload, None, "kg")
         m.add_objective("flight_time_flexible" if flexible else "flight_time", units="min", ref=-10.0)
-    prob.driver = make_driver(driver, tol, maxiter)
+    prob.driver = make_driver(driver, tol, maxiter, IPOPT_ACCEPTABLE if free_kinematics else None)
     prob.setup()
     prob.set_val("mass", mass, units="kg")
     x0 = dict(x0 or {})
@@ -144,15 +157,20 @@ def build_design_problem(mass, objective="specific_power", payload=None, free_ma
     prob.set_val("mach_max", x0.get("mach_max", mach_max))    # a free M_max starts at its limit
     if objective == "flight_time":
         prob.set_val("battery_fraction", x0.get("battery_fraction", 0.5 * (1.0 - payload / mass)))
+    from ..variables import VARIABLES
+    for key in kin_bounds:                          # the paper's A = 45 deg (rad) and delta = 2
+        prob.set_val(key, x0.get(key, VARIABLES[key].default))
     bounds = {"aspect_ratio": dom["aspect_ratio"], "reduced_frequency": dom["reduced_frequency"]}
     if free_mach:
         bounds["mach_max"] = tuple(mach_bounds)
+    bounds.update(kin_bounds)
     if objective == "flight_time":
         bounds["battery_fraction"] = (0.0, 1.0)
     return DesignProblem(problem=prob, mass=mass, objective=objective, payload=payload, flexible=flexible,
                          free_mach=free_mach, re_max=re_max, phi_max_deg=phi_max_deg, bounds=bounds,
                          max_local_mach=max_local_mach, constraints=cons, max_span=max_span,
-                         frequency_range=None if frequency_range is None else tuple(frequency_range))
+                         frequency_range=None if frequency_range is None else tuple(frequency_range),
+                         free_kinematics=bool(free_kinematics))
 
 
 
@@ -166,10 +184,22 @@ def _nudge_inside(design, fraction=0.01):
         prob.set_val(name, min(max(x, lo + margin), hi - margin))
 
 
+def _kinematics(prob):
+    """(A in deg, delta) of a run problem: its inputs with ``kinematics_inputs``, else the fixed waveform's
+    (the paper's 45 deg and 2, the options HoverVehicle is built with by default)."""
+    from ..variables import VARIABLES
+    try:
+        return _value(prob, "pitch_amplitude", "deg"), _value(prob, "delta")
+    except KeyError:
+        return math.degrees(VARIABLES["pitch_amplitude"].default), float(VARIABLES["delta"].default)
+
+
 def design_summary(prob):
-    """The design point of a run design problem: variables, objective, constraints."""
+    """The design point of a run design problem: variables (A in deg, delta: the paper's where they are not
+    inputs), objective, constraints."""
     out = {k: _value(prob, k) for k in ("aspect_ratio", "reduced_frequency", "mach_max", "battery_fraction",
                                          "Re", "CL")}
+    out["pitch_amplitude_deg"], out["delta"] = _kinematics(prob)
     out.update(mass_kg=_value(prob, "mass", "kg"), Phi_deg=_value(prob, "Phi", "deg"), R_m=_value(prob, "R", "m"),
                f_Hz=_value(prob, "f", "Hz"), P_total_W=_value(prob, "P_total", "W"),
                P_specific_W_per_kg=_value(prob, "P_specific", "W/kg"),
@@ -186,7 +216,8 @@ def run_design(design, restarts=1):
 
     A run that ends unsuccessfully (seen: SLSQP's "positive directional derivative for linesearch" when
     started with k and M_max exactly on their lower bounds) is restarted from where it stopped, moved 1 %
-    of each variable's range inside its bounds, up to ``restarts`` times; ``attempts`` says how many
+    of each variable's range inside its bounds, up to ``restarts`` times (the last one is reported where it
+    stopped); ``attempts`` says how many
     runs it took.  ``binding``: the active constraints and bounds (:func:`active_constraints`)."""
     prob = design.problem
     t0 = time.perf_counter()
@@ -196,9 +227,9 @@ def run_design(design, restarts=1):
         evals += int(result.model_evals)
         derivs += int(result.deriv_evals)
         iters += max(int(getattr(result, "iter_count", 0) or 0), 0)
-        if result.success:
+        if result.success or attempt == restarts + 1:
             break
-        _nudge_inside(design)
+        _nudge_inside(design)       # not after the last attempt: the summary reports the point it stopped at
     wall = time.perf_counter() - t0
     out = design_summary(prob)
     out["binding"] = active_constraints(design)
