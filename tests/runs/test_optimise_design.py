@@ -28,3 +28,18 @@ def test_optimise_reduced(tmp_path, capsys, recwarn):
     assert tf == sorted(tf, reverse=True)          # more payload, less flight time
     for f in ("pareto.png", "landscape.png"):
         assert (out / f).stat().st_size > 0
+
+
+def test_optimise_kinematics_one_mass(tmp_path):
+    """--kinematics (issue 22 item 3) at one mass, one driver, a 3^4 grid: every problem converges, agrees
+    with its grid, and the table and figure carry the LOW FIDELITY label of the quasi-steady model."""
+    mod = load_script("optimise_design")
+    out = tmp_path / "kin"
+    assert mod.main(["--kinematics", "--masses", "10g", "--driver", "SLSQP", "--reduced", "--out", str(out),
+                     "--no-progress"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert [r["problem"] for r in s["rows"]] == ["rigid_power", "flexible_power", "flight_time"]
+    assert s["label"].startswith("LOW FIDELITY") and s["settings"]["surrogate"] == "quasi-steady-kinematics"
+    rows = list(csv.DictReader((out / "table.csv").open()))
+    assert len(rows) == 3 and all(r["fidelity"].startswith("LOW FIDELITY") for r in rows)
+    assert (out / "kinematics_gains.png").stat().st_size > 0

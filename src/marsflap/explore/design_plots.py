@@ -318,8 +318,8 @@ def plot_kinematics_gains(rows, path, label):
 def kinematics_table(rows, label):
     """The markdown table of :func:`plot_kinematics_gains`'s rows, every number under ``label``."""
     head = ("| mass | problem | AR | k | M_tip | A [deg] | delta | <P*> [W/kg] | saving vs M 0.1 | saving vs free tip "
-            "| t_f gain vs M 0.1 | t_f gain vs free tip | binding at the optimum | grid check |")
-    lines = [f"All numbers: {label}.", "", head, "|" + "---|" * 14]
+            "| t_f gain vs M 0.1 | t_f gain vs free tip | binding at the optimum | grid check | drivers |")
+    lines = [f"All numbers: {label}.", "", head, "|" + "---|" * 15]
     for r in rows:
         lines.append(f"| {r['mass_kg'] * 1e3:g} g | {r['problem']} | {r['aspect_ratio']:.3g} | "
                      f"{r['reduced_frequency']:.3g} | {r['mach_max']:.3g} | {r['pitch_amplitude_deg']:.3g} | "
@@ -327,5 +327,6 @@ def kinematics_table(rows, label):
                      f"{r['power_saving_vs_paper_mach_0.1_pct']:.1f} % | {r['power_saving_vs_paper_free_tip_pct']:.1f} % | "
                      f"{r['flight_time_gain_vs_paper_mach_0.1_pct']:.1f} % | "
                      f"{r['flight_time_gain_vs_paper_free_tip_pct']:.1f} % | {r['binding']} | "
-                     f"{'agrees' if r['grid_agrees'] else 'DISAGREES'} ({r['grid_relative_difference']:+.1e}) |")
+                     f"{'agrees' if r['grid_agrees'] else 'DISAGREES'} ({r['grid_relative_difference']:+.1e}) | "
+                     f"{r.get('driver_status', '')} |")
     return "\n".join(lines)

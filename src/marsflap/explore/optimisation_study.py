@@ -106,6 +106,20 @@ def fidelity_label(surrogate):
     return registry.describe(surrogate)
 
 
+def driver_status(optima, key, drivers):
+    """One line per study row: each driver converged or not (its message), the others' objective ``key``
+    relative to the first driver's."""
+    ref = optima[drivers[0]][key]
+    parts = []
+    for d in drivers:
+        o = optima[d]
+        text = f"{d} {'converged' if o['success'] else 'NOT converged (' + o['message'] + ')'}"
+        if d != drivers[0]:
+            text += f", objective {(o[key] - ref) / ref:+.1e} vs {drivers[0]}"
+        parts.append(text)
+    return "; ".join(parts)
+
+
 def _kinematics_row(mass, key, objective, flexible, opt, refs, grid_cmp, drivers):
     """One table row of :func:`kinematics_optimisation_study`: the optimum of the first driver, its saving in
     power (``'<P*>'``, the problem's power) and gain in flight time over each reference, its binding limits."""
@@ -121,6 +135,7 @@ def _kinematics_row(mass, key, objective, flexible, opt, refs, grid_cmp, drivers
            "grid_relative_difference": grid_cmp["relative_difference"]}
     if len(drivers) > 1:
         row["drivers_relative_difference"] = (opt[drivers[1]][p_key] - o[p_key]) / o[p_key]
+    row["driver_status"] = driver_status(opt, p_key, drivers)
     for name, ref in refs.items():
         row[f"P_specific_{name}_W_per_kg"] = ref[p_key]
         row[f"flight_time_{name}_min"] = ref[t_key]
