@@ -124,7 +124,7 @@ def scaling_child(path, n, partials):
     reps = -(-n // len(base["mass"]))
     inp = {k: np.concatenate([v] * reps)[:n] for k, v in base.items()}
     time_power({k: v[:4] for k, v in base.items()}, partials, repeat=1)      # imports, cached shape rows
-    t, c = time_power(inp, partials, repeat=3 if n <= 100000 else 1, cpu=True)
+    t, c = time_power(inp, partials, repeat=5 if n <= 100000 else 1, cpu=True)
     print(json.dumps({"n": n, "partials": partials, "wall_s": t, "us_per_design": 1e6 * t / n,
                       "cpu_s": c, "cpu_us_per_design": 1e6 * c / n, "peak_rss_GB": _peak_rss_GB()}))
 

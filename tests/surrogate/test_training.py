@@ -121,7 +121,8 @@ def test_retraining_member_0_from_the_shipped_data_reproduces_the_shipped_networ
 def test_fast_tanh_of_the_members_equals_numpy_tanh_and_stays_complex_step_safe():
     from marsflap.surrogate.network import _tanh
     z = np.concatenate([np.linspace(-800.0, 800.0, 20001), np.linspace(-1e-8, 1e-8, 101), [0.0, -0.0]])
+    assert z.size >= 4096                                  # the in-place path, not np.tanh itself
     np.testing.assert_allclose(_tanh(z.copy()), np.tanh(z), rtol=0, atol=4e-16)
-    assert np.signbit(_tanh(np.array([-0.0])))[0]
+    assert np.signbit(_tanh(np.full(5000, -0.0)))[0]
     zc = np.array([0.3 + 1e-30j])
     assert _tanh(zc).imag[0] == pytest.approx(1e-30 * (1 - np.tanh(0.3) ** 2), rel=1e-12)

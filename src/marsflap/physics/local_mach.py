@@ -98,8 +98,9 @@ def check_local_mach_limit(limit, error=ValueError):
 PARAMS = ("f", "Phi", "R", "c_root", "a", "kappa", "delta", "A")
 #: samples of one period before the Newton refinement of each sampled local maximum
 SAMPLES = 256
-#: Newton iterations of the refinement (quadratic convergence from within one sample spacing)
-NEWTON_ITERATIONS = 8
+#: Newton iterations of the refinement (quadratic convergence from within one sample spacing, 1/256 of
+#: a period: ~1e-5, 1e-10, then round-off; the bracket guards each step)
+NEWTON_ITERATIONS = 4
 #: sampled local maxima within this fraction of the best sample are refined (the sampling error of a
 #: peak is far below it: ~ (pi/SAMPLES)^2 V''/V, < 1e-3 for the paper's waveforms)
 CANDIDATE_MARGIN = 0.05

@@ -50,13 +50,17 @@ def manifest_k_convention(manifest):
         conv = (((manifest.get("trained_on") or {}).get("source") or {}).get("kinematics") or {}).get("k_convention")
     return conv
 
+#: below this many elements np.tanh is used: the six in-place calls cost more than they save
+_FAST_TANH_MIN_SIZE = 4096
+
+
 def _tanh(z):
     """tanh(z), for real arrays as 1 - 2/(1 + exp(2z)) in place: numpy's float64 exp is vectorised
     (SIMD) and its tanh is not, so this is ~2x faster on the (designs x 64) hidden layers that dominate
     sizing; it agrees with np.tanh to 4e-16 (absolute).  Complex inputs (complex step) use np.tanh.
     ``z`` is overwritten for real input (it is a temporary of the layer)."""
-    if np.iscomplexobj(z):
-        return np.tanh(z)
+    if np.iscomplexobj(z) or z.size < _FAST_TANH_MIN_SIZE:
+        return np.tanh(z)                # small arrays: one call beats six (per-call overhead)
     np.abs(z, out=(t := np.empty_like(z)))
     t *= -2.0
     np.exp(t, out=t)                     # exp(-2|z|) in (0, 1]: no overflow
