@@ -30,10 +30,11 @@ def vehicle_lines(v):
         f"`python bench/bench_vehicle.py`, one run: {c['date_utc']} UTC, commit {c.get('git_commit', '?')}, "
         f"surrogate '{c['surrogate']}' ({c['surrogate_label']}); the power model is the current default of "
         f"HoverVehicle, '{v['power_model_default']}' (eq. 16-18 on the summed axis power).  Machine: "
-        f"{m.get('cpu_model', m.get('processor'))}, {m.get('affinity_cores', m['cpu_count'])} cores, NOT idle: "
-        f"1-min load average {ld['load_average_1min_start']:.2f} at the start, {ld['load_average_1min_end']:.2f} "
-        f"at the end ({ld['note']}).  Absolute times are inflated by that load; the ratios compare runs "
-        f"interleaved in the same process.",
+        f"{m.get('cpu_model', m.get('processor'))}, {m.get('affinity_cores', m['cpu_count'])} cores, "
+        + ("idle" if max(ld['load_average_1min_start'], ld['load_average_1min_end']) < 1.5 else "NOT idle")
+        + f": 1-min load average {ld['load_average_1min_start']:.2f} at the start, "
+        f"{ld['load_average_1min_end']:.2f} at the end ({ld['note']}).  The ratios compare runs interleaved in "
+        f"the same process; absolute times vary by up to ~20 % between runs even on the idle machine.",
         "",
         "| | run_model (best of the solves after the first) | per design | first run_model | set-up |",
         "|---|---|---|---|---|",
@@ -133,7 +134,10 @@ def main():
         f"{'met' if s['cpu_ratios']['loop_over_openmdao'] >= 30 else 'missed'} "
         f"({s['cpu_ratios']['loop_over_openmdao']:.1f}x), within 2x "
         f"{'met' if s['cpu_ratios']['openmdao_over_numpy_newton'] <= 2 else 'missed'} "
-        f"({s['cpu_ratios']['openmdao_over_numpy_newton']:.2f}x).  Re agrees to "
+        f"({s['cpu_ratios']['openmdao_over_numpy_newton']:.2f}x).  Issue 12's tighter targets: >= 40x faster "
+        f"than the loop {'met' if r['loop_over_openmdao'] >= 40 else 'missed'} ({r['loop_over_openmdao']:.1f}x), "
+        f"within 1.2x of the bare Newton {'met' if r['openmdao_over_numpy_newton'] <= 1.2 else 'missed'} "
+        f"({r['openmdao_over_numpy_newton']:.2f}x).  Re agrees to "
         f"{max(s['agreement'].values()):.1e} between the three.",
         "",
         f"Where the time goes (cProfile of the OpenMDAO solve at 10^4 designs with navier-stokes-v3, 2026-12-20): "
