@@ -217,7 +217,7 @@ class LiftBalanceLoop(om.Group):
         values = {k: np.real(inputs[f"lift_coefficient.{k}"]) for k in names}
         if not all(np.all(np.isfinite(v)) for v in [*values.values(), outputs["Re"]]):
             return                          # the components' own checks name the bad input
-        cl_model = self._get_subsystem("lift_coefficient")
+        cl_model = self.lift_coefficient             # the subsystem (OpenMDAO attribute access)
         outputs["Re"] = refine_reynolds_guess(np.real(outputs["Re"]),
                                               lambda Re: cl_model.estimate("CL", {**values, "Re": Re}),
                                               self.options["cl_guess"], steps=steps)
