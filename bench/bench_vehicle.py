@@ -9,8 +9,8 @@ the machine's load.
    ``map``) on a subset, per design.
 2. Cost per design of the eq. 16-18 power from 10^3 to 10^6 designs (the vehicle's designs tiled),
    values alone (a ``run_model``) and values + partials (a linearisation), each size in its own
-   process so that its peak memory (ru_maxrss) is its own; targets: flat within 1.3x, 10^6 designs
-   under 8 GB.
+   process so that its peak memory (VmHWM) is its own, the sizes interleaved over ``--rounds`` rounds and
+   the best round kept per size; targets: flat within 1.3x, 10^6 designs under 8 GB.
 3. A mission solve (MissionSizing) of ``--mission-n`` designs, set up and solved once.  The default
    actuator data refuse every mission (issue 20 item 2), so it runs at stated assumptions:
    tip Mach 0.05, 2000 W/kg, 100 N m/kg, eta 1, payload 0.3-3 g, 30-120 s.
@@ -141,23 +141,35 @@ def _peak_rss_GB():
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2 ** 20
 
 
-def scaling(inp, sizes):
-    rows = []
+def scaling(inp, sizes, rounds):
+    """Part 2: every size in its own child process, the sizes interleaved over ``rounds`` rounds and the best
+    round kept per size, so that a drift of the machine's speed during the run (seen: +-20 % between runs of one
+    size) spreads over all sizes instead of aliasing into the cost per design; every round's time is kept."""
+    best = {}
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "inputs.npz"
         np.savez(path, **inp)
-        for partials in (False, True):
-            for n in sizes:
-                r = subprocess.run([sys.executable, __file__, "--child", str(path), str(n), str(int(partials))],
-                                   capture_output=True, text=True)
-                if r.returncode != 0:
-                    rows.append({"n": n, "partials": partials, "error": r.stderr.strip().splitlines()[-1:]})
-                    continue
-                rows.append(json.loads(r.stdout.strip().splitlines()[-1]))
-                print(f"  power eq. 16-18, {n} designs, partials={partials}: {rows[-1]['wall_s']:.3f} s, "
-                      f"{rows[-1]['us_per_design']:.1f} us/design (CPU {rows[-1]['cpu_us_per_design']:.1f}), "
-                      f"peak {rows[-1]['peak_rss_GB']:.2f} GB", flush=True)
-    return rows
+        for rnd in range(rounds):
+            for partials in (False, True):
+                for n in sizes:
+                    r = subprocess.run([sys.executable, __file__, "--child", str(path), str(n), str(int(partials))],
+                                       capture_output=True, text=True)
+                    key = (n, partials)
+                    if r.returncode != 0:
+                        best.setdefault(key, {"n": n, "partials": partials,
+                                              "error": r.stderr.strip().splitlines()[-1:]})
+                        continue
+                    row = json.loads(r.stdout.strip().splitlines()[-1])
+                    prev = best.get(key)
+                    rounds_us = (prev or {}).get("rounds_us_per_design", []) + [row["us_per_design"]]
+                    if prev is None or "error" in prev or row["wall_s"] < prev["wall_s"]:
+                        best[key] = row
+                    best[key]["rounds_us_per_design"] = rounds_us
+                    best[key]["peak_rss_GB"] = max(row["peak_rss_GB"], (prev or {}).get("peak_rss_GB", 0.0))
+                    print(f"  round {rnd + 1}/{rounds}: power eq. 16-18, {n} designs, partials={partials}: "
+                          f"{row['wall_s']:.3f} s, {row['us_per_design']:.1f} us/design "
+                          f"(CPU {row['cpu_us_per_design']:.1f}), peak {row['peak_rss_GB']:.2f} GB", flush=True)
+    return [best[(n, partials)] for partials in (False, True) for n in sizes if (n, partials) in best]
 
 
 def mission(n, seed=20261220):
@@ -191,6 +203,7 @@ def main(argv=None):
     p.add_argument("--n", type=int, default=10000, help="designs of the sizing / vehicle comparison")
     p.add_argument("--repeat", type=int, default=3, help="further solves of each (best taken)")
     p.add_argument("--sizes", default="1000,10000,100000,1000000", help="designs of the power scaling")
+    p.add_argument("--rounds", type=int, default=3, help="rounds over the power-scaling sizes (best kept per size)")
     p.add_argument("--casadi-n", type=int, default=300, help="designs of the casadi reference timing")
     p.add_argument("--mission-n", type=int, default=1000, help="designs of the mission solve (0: skip)")
     p.add_argument("--load-note", default="", help="what else ran on the machine")
@@ -198,7 +211,7 @@ def main(argv=None):
     p.add_argument("--quick", action="store_true", help="small sizes (tests)")
     a = p.parse_args(argv)
     if a.quick:
-        a.n, a.repeat, a.sizes, a.casadi_n, a.mission_n = 200, 1, "200,400", 20, 4
+        a.n, a.repeat, a.sizes, a.casadi_n, a.mission_n, a.rounds = 200, 1, "200,400", 20, 4, 2
     sizes = [int(s) for s in a.sizes.split(",") if s]
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -219,7 +232,7 @@ def main(argv=None):
     t_cas, diff_cas = time_casadi_reference(inp, min(a.casadi_n, a.n))
     print(f"eq. 16-18 power alone: {t_pow:.3f} s (values), {t_pow_d:.3f} s (with partials); casadi graph "
           f"{1e6 * t_cas / min(a.casadi_n, a.n):.0f} us/design vs {1e6 * t_pow_d / a.n:.1f}", flush=True)
-    rows = scaling(inp, sizes)
+    rows = scaling(inp, sizes, a.rounds)
     mis = mission(a.mission_n) if a.mission_n > 0 else None
     if mis:
         print(f"mission solve of {mis['designs']} designs: {mis['run_model_s']:.2f} s (success {mis['success']})")
@@ -239,7 +252,7 @@ def main(argv=None):
                           "casadi_graph_us_per_design": 1e6 * t_cas / min(a.casadi_n, a.n),
                           "casadi_graph_designs_timed": min(a.casadi_n, a.n),
                           "max_rel_diff_numpy_vs_casadi": diff_cas},
-        "power_scaling": rows,
+        "power_scaling": rows, "power_scaling_rounds": a.rounds,
         "mission": mis,
         "ratios": {"vehicle_over_sizing": veh["run_model_s"] / siz_best,
                    "casadi_over_numpy_power_with_partials": (t_cas / min(a.casadi_n, a.n)) / (t_pow_d / a.n),
