@@ -47,23 +47,21 @@ class Locations:
     reference_ladders: Path
 
 
-#: set by :func:`main`: the locations and the commit callback (items, message) of this run
-_RUN = {"where": None, "commit": None}
-
-def paths():
-    w = _RUN["where"]
+def paths(where):
+    """The campaign's files and folders under ``where`` (:class:`Locations`)."""
+    w = where
     return {"plan": w.results / "plan.json", "cases": w.results / "cases", "ladders": w.results / "ladders",
             "curve": w.results / "learning_curve.json", "fit": w.results / "fit_summary.json",
             "transfer": w.results / "correction_transfer.json", "models": w.out / "models", "runs": w.out / "cases"}
 
 
 def _commit(a, items, msg):
-    if a.commit and _RUN["commit"] is not None:
-        _RUN["commit"](items, msg)
+    if a.commit and a.commit_fn is not None:
+        a.commit_fn(items, msg)
 
 
 def cmd_plan(a):
-    p = paths()
+    p = paths(a.where)
     if p["plan"].exists() and not a.force:
         print(f"{p['plan']} exists: the campaign resumes from it (--force rewrites it while no case has run)")
         return kp.read_plan(p["plan"])
@@ -78,7 +76,7 @@ def cmd_plan(a):
 
 
 def cmd_run(a, plan=None):
-    p = paths()
+    p = paths(a.where)
     plan = plan or kp.read_plan(p["plan"])
     settings = kp.run_settings(plan)
     stop_at = parse_stop_at(a.stop_at)
@@ -111,11 +109,11 @@ def cmd_run(a, plan=None):
 
 
 def write_transfer(a, plan):
-    p = paths()
+    p = paths(a.where)
     try:
-        out = kf.correction_transfer(p["ladders"], _RUN["where"].reference_ladders, kp.LADDER_REFERENCE,
+        out = kf.correction_transfer(p["ladders"], a.where.reference_ladders, kp.LADDER_REFERENCE,
                                      levels=tuple(plan["ladders"][0]["levels"]) if plan["ladders"] else (),
-                                     correction=_RUN["where"].correction if _RUN["where"].correction.exists() else None)
+                                     correction=a.where.correction if a.where.correction.exists() else None)
     except (ValueError, OSError) as exc:
         print(f"correction transfer not assessed: {exc}")
         return None
@@ -141,26 +139,26 @@ def write_transfer(a, plan):
 
 
 def build_dataset(a, plan):
-    p = paths()
+    p = paths(a.where)
     records = rec_mod.read_records(p["cases"])
     n_slice = 0
-    v2 = _RUN["where"].v2_records
+    v2 = a.where.v2_records
     if not a.no_v2_slice and v2.is_dir():
         slice_recs = rec_mod.read_records(v2)
         n_slice = sum(r["status"] == "done" for r in slice_recs.values())
         records = {**slice_recs, **records}
     test_ids = [c["case_id"] for c in plan["cases"] if c["role"] == "test"]
     correction = (None if a.correction == "none" else
-                  Path(a.correction) if a.correction else _RUN["where"].correction)
+                  Path(a.correction) if a.correction else a.where.correction)
     ds = kf.campaign_dataset(records, test_ids, correction=correction)
     return ds, n_slice, sum(r["status"] == "done" for r in rec_mod.read_records(p["cases"]).values())
 
 
 def cmd_fit(a, plan=None):
-    p = paths()
+    p = paths(a.where)
     plan = plan or kp.read_plan(p["plan"])
     ds, n_slice, n_run = build_dataset(a, plan)
-    ds.save(_RUN["where"].results / "dataset")
+    ds.save(a.where.results / "dataset")
     n_test = len(ds.split["test_case_ids"])
     results = {}
     for mode in a.modes.split(","):
@@ -182,14 +180,14 @@ def cmd_fit(a, plan=None):
             f"{o} max {c['max_percent']:.2f} % mean {c['mean_percent']:.2f} %" for o, c in slice_check["outputs"].items()),
             flush=True)
     p["fit"].write_text(json.dumps({"n_cases": ds.n_cases, "n_slice": n_slice, "modes": results}, indent=1) + "\n")
-    _commit(a, [p["curve"], p["curve"].with_suffix(".csv"), p["fit"], _RUN["where"].results / "dataset"],
+    _commit(a, [p["curve"], p["curve"].with_suffix(".csv"), p["fit"], a.where.results / "dataset"],
             f"NS kinematics: fit on {ds.n_cases - n_test} cases, " + ", ".join(
                 f"{m} CL max {r['metrics']['CL']['max_percent']:.2f} %" for m, r in results.items()))
     return results
 
 
 def cmd_next(a, plan=None):
-    p = paths()
+    p = paths(a.where)
     plan = plan or kp.read_plan(p["plan"])
     left = plan["budget"] - kp.budget_used(plan)
     if left <= 0:
@@ -216,8 +214,8 @@ def cmd_next(a, plan=None):
     return ids
 
 
-def campaign_status(plan):
-    p = paths()
+def campaign_status(plan, where):
+    p = paths(where)
     recs = rec_mod.read_records(p["cases"])
     ladder_recs = [r for d in sorted(p["ladders"].glob("*/cases")) for r in rec_mod.read_records(d).values()]
     roles = {}
@@ -244,7 +242,7 @@ def campaign_status(plan):
 
 
 def cmd_status(a):
-    s = campaign_status(kp.read_plan(paths()["plan"]))
+    s = campaign_status(kp.read_plan(paths(a.where)["plan"]), a.where)
     print(f"budget: {s['planned']} of {s['budget']} NS cases planned; {s['hours']:.2f} machine hours, median case "
           + (f"{s['median_case_s']:.0f} s" if s["median_case_s"] else "-"))
     for role, r in s["roles"].items():
@@ -263,7 +261,7 @@ def cmd_auto(a):
     plan = cmd_plan(a)
     stop_at = parse_stop_at(a.stop_at)
     while True:
-        plan = kp.read_plan(paths()["plan"])
+        plan = kp.read_plan(paths(a.where)["plan"])
         summaries = cmd_run(a, plan)
         if any(s["not_run"] for s in summaries.values()) or (stop_at and time.time() > stop_at):
             print("stop time reached: the campaign resumes from its records with the same command")
@@ -319,8 +317,8 @@ def parse_args(argv=None):
 def main(argv, where, commit=None):
     """Run one step (``argv`` as the script's command line) with the campaign at ``where``
     (:class:`Locations`); ``commit(items, message)`` commits records as they land (with ``--commit``)."""
-    _RUN.update(where=where, commit=commit)
     a = parse_args(argv)
+    a.where, a.commit_fn = where, commit
     steps = {"plan": cmd_plan, "run": cmd_run, "fit": cmd_fit, "next": cmd_next, "status": cmd_status,
              "auto": cmd_auto}
     steps[a.step](a)

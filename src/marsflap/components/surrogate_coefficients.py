@@ -227,14 +227,9 @@ class SurrogateCoefficientsBase(om.ExplicitComponent):
         """(mean, std, dmean/dx, dstd/dx) of one output at the design values, the network's inputs in its
         manifest's order, k mapped onto the network's convention (k_net = F k, so d/dk = F d/dk_net)."""
         cols = self._columns[name]
-        f = self._k_factor[name]
-        x = np.column_stack([np.asarray(values[k]) for k in cols])
-        j = cols.index("reduced_frequency")
-        if f != 1.0:
-            x = x.copy()
-            x[:, j] = x[:, j] * f
+        x = self._network_inputs(name, values)
         mean, std, dmean, dstd = self._ensembles[name].predict(x, jacobian=True)
-        scale = [f if i == j else 1.0 for i in range(len(cols))]
+        scale = [self._k_factor[name] if k == "reduced_frequency" else 1.0 for k in cols]
         return (mean, std, {k: dmean[:, i] * scale[i] for i, k in enumerate(cols)},
                 {k: dstd[:, i] * scale[i] for i, k in enumerate(cols)})
 
@@ -243,11 +238,22 @@ class SurrogateCoefficientsBase(om.ExplicitComponent):
         member only, values only (about 1/7 of a full evaluation; it differs from the ensemble mean
         by about the ensemble spread).  ``values``: {input: (n,)} in this component's k convention;
         A and delta not given come from the options; no checks."""
+        x = self._network_inputs(name, {k: np.real(v) for k, v in values.items()}, fill_from_options=True)
+        return self._ensembles[name].members[0].predict(x)
+
+    def _network_inputs(self, name, values, fill_from_options=False):
+        """The input matrix (n, inputs) of output ``name``'s network: its manifest's columns from ``values``
+        (with ``fill_from_options``, A and delta not given from the options), k mapped onto the network's
+        convention (k_net = F k, eq. 13)."""
         cols = self._columns[name]
         n = len(values["Re"])
-        x = np.column_stack([np.real(values[k]) if k in values else np.full(n, self.options[k]) for k in cols])
-        x[:, cols.index("reduced_frequency")] *= self._k_factor[name]
-        return self._ensembles[name].members[0].predict(x)
+        x = np.column_stack([np.asarray(values[k]) if k in values or not fill_from_options
+                             else np.full(n, self.options[k]) for k in cols])
+        f = self._k_factor[name]
+        if f != 1.0:
+            j = cols.index("reduced_frequency")
+            x[:, j] = x[:, j] * f
+        return x
 
     def compute(self, inputs, outputs):
         values = self._x(inputs)
