@@ -92,3 +92,27 @@ def test_numpy_samples_match_the_casadi_expression_and_the_sample_count_is_conve
                                    rtol=1e-12)
     with pytest.raises(ValueError, match="samples = 7 must be an even number >= 16"):
         lm.local_mach_max(*CASES[0], samples=7)
+
+
+def test_a_stationary_point_at_reversal_is_not_taken_for_the_maximum():
+    """Near-triangular flap (kappa 0.99): lambda is stationary at t = 0 but peaks at t f = +-0.0021; the
+    refinement (from the sampled parabola's vertex) finds the peak that a dense scan finds.  Before, this
+    design returned the t = 0 value, 6.5e-6 low."""
+    p = dict(f=21.750982157594912, Phi=0.8954959929553954, R=0.1944366092689977, c_root=0.17349994831731688,
+             a=240.0, kappa=0.99, delta=2.0, A=np.pi / 4)
+    res = lm.local_mach_max(**p)
+    P = lm._stack(**p)
+    tau = np.linspace(-0.01, 0.01, 200001)
+    dense = np.sqrt(lm.sampled_speed_squared(P, tau).max()) / p["a"]
+    np.testing.assert_allclose(res["mach"][0], dense, rtol=1e-11)
+    assert 0.001 < min(res["tau"][0], 1.0 - res["tau"][0]) < 0.004
+
+
+def test_one_shape_sampling_equals_the_per_design_waveforms():
+    rng = np.random.default_rng(4)
+    n = 50
+    P = lm._stack(f=rng.uniform(10, 100, n), Phi=rng.uniform(0.3, 2.5, n), R=rng.uniform(0.02, 0.3, n),
+                  c_root=rng.uniform(0.005, 0.3, n), a=240.0, kappa=0.4, delta=1.3, A=0.7)
+    tau = np.arange(128) / 256
+    np.testing.assert_allclose(lm.sampled_speed_squared_one_shape(P, tau), lm.sampled_speed_squared(P, tau),
+                               rtol=1e-12)

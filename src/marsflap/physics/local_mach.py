@@ -44,9 +44,12 @@ so the eigenvalue at t is reached on the wing at -t.  Hence the cycle maximum ov
 Maximum over the cycle: the analytic maximum, not a smooth max
 --------------------------------------------------------------
 lambda_max(t) has period T/2; it is sampled (numpy) at :data:`SAMPLES` points per period over half a
-period; every sampled local maximum within :data:`CANDIDATE_MARGIN` of the best sample is refined
-by safeguarded Newton steps on d lambda/dt = 0 (casadi derivatives in t), and the largest refined value
-is taken.  The result is the maximum to round-off (``tests/physics/test_local_mach.py`` compares it
+period (for designs sharing a waveform shape, the phase functions once times per-design coefficients,
+:func:`sampled_speed_squared_one_shape`); every sampled local maximum within :data:`CANDIDATE_MARGIN` of
+the best sample is refined by safeguarded Newton steps on d lambda/dt = 0 (casadi derivatives in t),
+from the vertex of the parabola through the peak sample and its neighbours (starting at the sample
+itself, a stationary point at t = 0 held 0.24 % of near-triangular flaps, kappa = 0.99, 6.5e-6 below
+the maximum), and the largest refined value is taken.  The result is the maximum to round-off (``tests/physics/test_local_mach.py`` compares it
 with a brute-force span x chord x time grid in numpy).  Its derivatives with respect to the
 parameters are exact by the envelope theorem: at an interior maximum d lambda/dt = 0, so
 d(max)/dp = d lambda/dp at t*.  The maximum is not differentiable where two different local maxima
@@ -98,9 +101,15 @@ def check_local_mach_limit(limit, error=ValueError):
 PARAMS = ("f", "Phi", "R", "c_root", "a", "kappa", "delta", "A")
 #: samples of one period before the Newton refinement of each sampled local maximum
 SAMPLES = 256
-#: Newton iterations of the refinement (quadratic convergence from within one sample spacing, 1/256 of
-#: a period: ~1e-5, 1e-10, then round-off; the bracket guards each step)
-NEWTON_ITERATIONS = 4
+#: at most this many Newton iterations of the refinement, which starts at the vertex of the sampled
+#: parabola; the bracket guards each step, and a peak stops iterating once converged (STEP_TOLERANCE),
+#: so most peaks take two or three.  Measured on 10^4 random designs for each of five waveform shapes
+#: (kappa 0.01-0.99, delta 0.5-2, A 0.5-1.5 rad) against 60 iterations: values to 9e-16, partials to
+#: 3e-12 (relative); 4 iterations left up to 1.2e-7 and 1e-3
+NEWTON_ITERATIONS = 8
+#: a peak whose Newton step (in t f) is below this is converged (the next step would be ~its square,
+#: below round-off); the iterations stop for it
+STEP_TOLERANCE = 1e-12
 #: sampled local maxima within this fraction of the best sample are refined (the sampling error of a
 #: peak is far below it: ~ (pi/SAMPLES)^2 V''/V, < 1e-3 for the paper's waveforms)
 CANDIDATE_MARGIN = 0.05
@@ -182,6 +191,43 @@ def sampled_speed_squared(P, tau):
     return 0.5 * (a_ + d_) + np.sqrt(0.25 * (a_ - d_) ** 2 + b_ ** 2)
 
 
+@lru_cache(maxsize=64)
+def _shape_rows(tau_key, kappa, delta, A):
+    """The phase functions of |v|^2 for one waveform shape at the normalised times ``tau_key`` (a tuple)
+    with f = Phi = 1: rows (4, len(tau)) of G'^2, a'^2, G'^2 sin^2(alpha), G' a' cos(alpha), where
+    phi_dot = f Phi G'(tau), alpha = alpha(tau), alpha_dot = f a'(tau) (eq. 3-4; read-only, cached)."""
+    t = np.asarray(tau_key, dtype=float)
+    _, g1, _ = waveforms.flap_angle(t, 1.0, 1.0, kappa)
+    alpha, a1, _ = waveforms.pitch_angle(t, 1.0, A, delta)
+    rows = np.array([g1 ** 2, a1 ** 2, g1 ** 2 * np.sin(alpha) ** 2, g1 * a1 * np.cos(alpha)])
+    rows.setflags(write=False)
+    return rows
+
+
+def sampled_speed_squared_one_shape(P, tau):
+    """:func:`sampled_speed_squared` for designs that share the waveform shape (kappa, delta, A of the
+    first column): the phase functions once (:func:`_shape_rows`) times per-design coefficients,
+    a = f^2 R^2 Phi^2 G'^2, d = f^2 c_root^2 (a'^2 + Phi^2 G'^2 sin^2 alpha), b = f^2 R c_root Phi G' a' cos alpha,
+    so no transcendental function per sample but the one sqrt (the same values to round-off)."""
+    f, Phi, R, c_root = (np.asarray(P[i], dtype=float)[:, None] for i in range(4))
+    rows = _shape_rows(tuple(np.asarray(tau, dtype=float)), *(float(P[i][0]) for i in (5, 6, 7)))
+    f2 = f ** 2
+    a_ = (f2 * (R * Phi) ** 2) * rows[0]
+    d_ = (f2 * c_root ** 2) * rows[1]
+    d_ += (f2 * (c_root * Phi) ** 2) * rows[2]
+    b_ = (f2 * R * c_root * Phi) * rows[3]
+    out = a_ - d_
+    out *= 0.5
+    np.square(out, out=out)
+    np.square(b_, out=b_)
+    out += b_
+    np.sqrt(out, out=out)
+    a_ += d_
+    a_ *= 0.5
+    out += a_
+    return out
+
+
 def pointwise_speed(y, x, phi_dot, alpha, alpha_dot):
     """|v| of the wing point at span y and chordwise distance x behind the LE (module docstring)."""
     return np.sqrt((y * phi_dot + x * alpha_dot * np.cos(alpha)) ** 2
@@ -210,24 +256,35 @@ def local_mach_max(f, Phi, R, c_root, a, kappa=waveforms.KAPPA_DEFAULT, delta=wa
     # 1) samples of half a period (V has period 1/2: phi_dot, alpha_dot and alpha change sign together
     #    after T/2), all designs at once, in numpy
     tau_s = np.arange(N // 2) / N
-    Vs = sampled_speed_squared(P, tau_s)                     # n x N/2
+    one_shape = bool(np.all(P[5:8] == P[5:8, :1]))
+    Vs = (sampled_speed_squared_one_shape if one_shape else sampled_speed_squared)(P, tau_s)   # n x N/2
     # 2) every sampled local maximum within CANDIDATE_MARGIN of the best sample is refined
     is_peak = (Vs >= np.roll(Vs, 1, axis=1)) & (Vs >= np.roll(Vs, -1, axis=1))
     is_peak &= Vs >= (1.0 - CANDIDATE_MARGIN) * Vs.max(axis=1, keepdims=True)
     node, j = np.nonzero(is_peak)
-    t = tau_s[j].copy()
-    lo, hi = t - 1.0 / N, t + 1.0 / N
+    h = 1.0 / N
+    lo, hi = tau_s[j] - h, tau_s[j] + h
+    # start at the vertex of the parabola through the peak sample and its neighbours (within h of the
+    # maximum to O(h^3)), so that one or two Newton steps reach round-off
+    vm, v0, vp = Vs[node, j - 1], Vs[node, j], Vs[node, (j + 1) % (N // 2)]
+    curv = vm - 2.0 * v0 + vp
+    t = tau_s[j] + np.where(curv < 0, np.clip(0.5 * h * (vm - vp) / np.where(curv < 0, curv, -1.0), -h, h), 0.0)
     Pn = P[:, node]
-    refine = refine_function().map(len(t))
+    active = np.arange(len(t))
     for _ in range(NEWTON_ITERATIONS):
-        dV, ddV = (np.asarray(v).ravel() for v in refine(t[None, :], Pn))
+        if not len(active):
+            break
+        ta = t[active]
+        dV, ddV = (np.asarray(v).ravel() for v in refine_function().map(len(active))(ta[None, :], Pn[:, active]))
         # bracket of the maximum: dV > 0 left of it
-        lo = np.where(dV > 0, t, lo)
-        hi = np.where(dV < 0, t, hi)
+        lo[active] = np.where(dV > 0, ta, lo[active])
+        hi[active] = np.where(dV < 0, ta, hi[active])
         step = np.where(ddV < 0, -dV / np.where(ddV < 0, ddV, -1.0), 0.0)
-        t_new = t + step
-        outside = (t_new < lo) | (t_new > hi) | (ddV >= 0)
-        t = np.where(outside, 0.5 * (lo + hi), t_new)
+        t_new = ta + step
+        outside = (t_new < lo[active]) | (t_new > hi[active]) | (ddV >= 0)
+        t[active] = np.where(outside, 0.5 * (lo[active] + hi[active]), t_new)
+        # converged: a Newton step inside the bracket below STEP_TOLERANCE (the next one would be ~its square)
+        active = active[outside | (np.abs(step) > STEP_TOLERANCE)]
     refine = speed_function().map(len(t))
     V, _, _, J = refine(t[None, :], Pn)
     V = np.asarray(V).ravel()
@@ -249,8 +306,18 @@ def local_mach_max(f, Phi, R, c_root, a, kappa=waveforms.KAPPA_DEFAULT, delta=wa
     dM = dV / (2.0 * speed[:, None] * sound[:, None])
     dM[:, PARAMS.index("a")] += -mach / sound
     tip = tip_flap_mach(P)
-    return {"mach": mach, "speed": speed, "tau": np.mod(t[arg], 1.0),
+    return {"mach": mach, "speed": speed, "tau": _time_on_the_wing(P, t[arg]),
             "d_mach": {k: dM[:, i] for i, k in enumerate(PARAMS)}, "mach_tip_flap": tip}
+
+
+def _time_on_the_wing(P, tau):
+    """The time of the maximum (t f in [0, 1)) at which the planform reaches it: lambda(t) = lambda(-t), and
+    where the coupling b = R c_root phi_dot alpha_dot cos(alpha) < 0 the speed is reached at -t (module
+    docstring), so such a t is mirrored."""
+    f, Phi, _, _, _, kappa, delta, A = P
+    _, dphi, _ = waveforms.flap_angle(tau / f, f, Phi, kappa)
+    alpha, dalpha, _ = waveforms.pitch_angle(tau / f, f, A, delta)
+    return np.mod(np.where(dphi * dalpha * np.cos(alpha) < 0.0, -tau, tau), 1.0)
 
 
 def _jac_rows(J, m):

@@ -50,24 +50,29 @@ def manifest_k_convention(manifest):
         conv = (((manifest.get("trained_on") or {}).get("source") or {}).get("kinematics") or {}).get("k_convention")
     return conv
 
-#: below this many elements np.tanh is used: the six in-place calls cost more than they save
+#: below this many elements np.tanh is used: the four in-place calls cost more than they save
 _FAST_TANH_MIN_SIZE = 4096
 
 
+def _tanh_of_half(z2):
+    """tanh(z2 / 2) for a real array z2 = 2 z, as 1 - 2/(1 + exp(2 z)) in place (four calls): numpy's
+    float64 exp is vectorised (SIMD) and its tanh is not, so this is ~2x faster than np.tanh on the
+    (designs x 64) hidden layers that dominate sizing (the factor 2 is folded into the layer's weights,
+    :meth:`MLP.predict`); exp(2 z) = inf for z > 355 gives exactly 1, exp -> 0 gives -1.  It agrees
+    with np.tanh to 4e-16 (absolute; ``tests/surrogate/test_training.py``).  ``z2`` is overwritten."""
+    with np.errstate(over="ignore"):
+        np.exp(z2, out=z2)
+    z2 += 1.0
+    np.divide(2.0, z2, out=z2)
+    return np.subtract(1.0, z2, out=z2)
+
+
 def _tanh(z):
-    """tanh(z), for real arrays as 1 - 2/(1 + exp(2z)) in place: numpy's float64 exp is vectorised
-    (SIMD) and its tanh is not, so this is ~2x faster on the (designs x 64) hidden layers that dominate
-    sizing; it agrees with np.tanh to 4e-16 (absolute).  Complex inputs (complex step) use np.tanh.
-    ``z`` is overwritten for real input (it is a temporary of the layer)."""
+    """tanh(z): :func:`_tanh_of_half` of 2 z for real arrays of at least :data:`_FAST_TANH_MIN_SIZE`
+    elements, else np.tanh (small arrays: one call beats four; complex inputs, complex step)."""
     if np.iscomplexobj(z) or z.size < _FAST_TANH_MIN_SIZE:
-        return np.tanh(z)                # small arrays: one call beats six (per-call overhead)
-    np.abs(z, out=(t := np.empty_like(z)))
-    t *= -2.0
-    np.exp(t, out=t)                     # exp(-2|z|) in (0, 1]: no overflow
-    t += 1.0
-    np.divide(2.0, t, out=t)
-    t -= 1.0                             # tanh|z| = 2/(1 + exp(-2|z|)) - 1
-    return np.copysign(t, z, out=t)
+        return np.tanh(z)
+    return _tanh_of_half(2.0 * z)
 
 
 ACTIVATIONS = {
@@ -90,6 +95,8 @@ class MLP:
         self.y_scale = float(y_scale)
         self.activation = activation
         self.log_output = bool(log_output)
+        #: the hidden layers' weights and biases times 2, for tanh(z) = _tanh_of_half(2 z) without the product
+        self._doubled = [(2.0 * w, 2.0 * b) for w, b in zip(self.weights[:-1], self.biases[:-1])]
 
     @property
     def n_weights(self):
@@ -107,10 +114,16 @@ class MLP:
         z, dz_dx = self._features(x)
         h = z
         derivs = []
-        for w, b in zip(self.weights[:-1], self.biases[:-1]):
-            pre = h @ w
-            pre += b
-            h = act(pre)
+        fast = self.activation == "tanh" and not np.iscomplexobj(z)
+        for (w, b), (w2, b2) in zip(zip(self.weights[:-1], self.biases[:-1]), self._doubled):
+            if fast and h.shape[0] * w.shape[1] >= _FAST_TANH_MIN_SIZE:
+                pre = h @ w2                     # 2 z, so that tanh(z) takes four in-place calls
+                pre += b2
+                h = _tanh_of_half(pre)
+            else:
+                pre = h @ w
+                pre += b
+                h = act(pre)
             if jacobian:
                 derivs.append(dact(None, h))
         y = (h @ self.weights[-1] + self.biases[-1])[:, 0]
