@@ -24,6 +24,19 @@ def fake_coefficients(ar, k, re, a_deg, delta, level="medium"):
     return cl * f, cpf * f, cpp * (2.0 - f)
 
 
+def fake_phase_histories(cl, cpf, cpp, a_deg, delta, n_bins=64):
+    """Smooth phase-binned histories (the record's ``histories.phase_binned``) whose shapes vary with A and
+    delta and whose levels follow the fake means: C_L at twice the flap frequency, the moments at it."""
+    phase = [(b + 0.5) / n_bins for b in range(n_bins)]
+    sharp = math.tanh(delta) / delta
+    w = [2.0 * math.pi * t for t in phase]
+    return {"n_bins": n_bins, "phase": phase, "window_s": [0.0, 1.0],
+            "CL": [cl * (1.0 - (0.8 - 0.2 * sharp) * math.cos(2.0 * x)) for x in w],
+            "CD": [cl * abs(math.sin(x)) for x in w],
+            "CM_flap": [-cpf * math.sin(x) * (1.0 + 0.1 * a_deg / 45.0 * math.cos(2.0 * x)) for x in w],
+            "CM_pitch": [-cpp * (math.cos(x) + 0.2 * sharp * math.cos(3.0 * x)) for x in w]}
+
+
 def fake_ns_case_task(design_dict, settings_dict, case_dir, n_procs=1, wall_time_limit=3600.0, extras=None):
     d = FlappingDesign.from_dict(design_dict)
     kin = d.kinematics
@@ -34,5 +47,6 @@ def fake_ns_case_task(design_dict, settings_dict, case_dir, n_procs=1, wall_time
                "aspect_ratio": d.aspect_ratio, "Re": d.Re, "n_periods": settings_dict["n_periods"],
                "reduced_frequency_actual": d.reduced_frequency_actual, "wall_s": 60.0, "cells": 1000,
                "n_steps": 100, "steps_per_period": 25.0, "n_procs": n_procs, "cycle_change_CL": 0.001}
+    results["phase_histories"] = fake_phase_histories(cl, cpf, cpp, math.degrees(kin.A), kin.delta)
     return {"results": results, "error": None, "solver_version": "fake", "start": now, "end": now,
             "worker_pid": os.getpid()}

@@ -77,6 +77,23 @@ def test_fit_joins_the_v2_slice_at_the_paper_kinematics(campaign, tmp_path, caps
     assert len(slice_rows) == 125 and all(",45.0,2.0," in line for line in slice_rows)
 
 
+def test_phase_model_on_the_campaign_cases_with_A_in_radians(campaign, tmp_path, capsys):
+    campaign.main(["plan", "--n-start", "12", "--n-test", "4"])
+    campaign.main(["run", "--roles", "train,test", "--no-progress"])
+    campaign.main(["phase", "--no-v2-slice", "--members", "2", "--adam-steps", "40", "--lbfgs-steps", "5"])
+    out = json.loads((tmp_path / "results" / "phase_fit.json").read_text())
+    assert out["n_cases"] == 16 and out["n_test"] == 4 and out["n_slice"] == 0 and out["modes"] >= 1
+    assert {"CL_mean_eq7", "CP_aero_flap_from_histories_eq7", "CP_aero_pitch_from_histories_eq7"} <= set(out["metrics_test"])
+    phase = json.loads((tmp_path / "out" / "models" / "phase" / "phase.json").read_text())
+    assert "phase model on 12 cases (0 of the v2 slice), 4 held out" in capsys.readouterr().out
+    from marsflap.surrogate.phase_model import PhaseModel
+    model = PhaseModel.load(tmp_path / "out" / "models" / "phase")
+    assert list(model.ensembles[0].input_names) == ["aspect_ratio", "reduced_frequency", "Re", "pitch_amplitude", "delta"]
+    lo, hi = model.domain["pitch_amplitude"]
+    assert 0.4 < lo < hi < 1.2                                     # radians (25-65 deg), as the variable table
+    assert phase
+
+
 def test_ladders_run_and_the_transfer_check_is_written(campaign, tmp_path):
     # a reference ladder at the paper's kinematics, from the same fake solver
     ref = dict(kp.LADDER_CENTRE, pitch_amplitude=45.0, delta=2.0)

@@ -13,13 +13,16 @@ Steps (``marsflap.campaign.kinematics_plan``, ``.kinematics_fit``, ``.adaptive_s
   delta = 2 slice unless ``--no-v2-slice``), medium x the v3 mesh correction r(AR, k, Re) as the v3 data, in
   mode ``ns`` and, for the multi-fidelity comparison, ``qs-ratio`` (NS / quasi-steady); held-out eq. 7 errors
   into ``learning_curve.{json,csv}``; models under ``out/ns_kinematics/models``.
+* ``phase``: the five-input phase model (POD of the C_L, C_M histories + score networks, A in rad) on the same
+  records and split, its held-out history metrics into ``phase_fit.json`` (``auto`` runs it once the stopping
+  test is met), so that eq. 16-18 works with the new inputs.
 * ``next``: the next adaptive batch (ensemble disagreement x relevance, minimum distance) into the plan.
 * ``status``: budget, cases, machine hours, the learning curve, the stopping test, the transfer check.
 * ``auto``: plan (if none) -> run -> fit -> (stop test met or budget spent? stop) -> next -> run ..., the
   one resumable command of the campaign.
 
 Usage: python runs/ns_kinematics_campaign.py auto --commit --stop-at HH:MM [--n-procs 2] [--batch-size 16]
-       python runs/ns_kinematics_campaign.py {plan,run,fit,next,status} [options]
+       python runs/ns_kinematics_campaign.py {plan,run,fit,phase,next,status} [options]
 """
 
 import argparse
@@ -52,7 +55,8 @@ def paths(where):
     w = where
     return {"plan": w.results / "plan.json", "cases": w.results / "cases", "ladders": w.results / "ladders",
             "curve": w.results / "learning_curve.json", "fit": w.results / "fit_summary.json",
-            "transfer": w.results / "correction_transfer.json", "models": w.out / "models", "runs": w.out / "cases"}
+            "transfer": w.results / "correction_transfer.json",
+            "phase_fit": w.results / "phase_fit.json", "models": w.out / "models", "runs": w.out / "cases"}
 
 
 def _commit(a, items, msg):
@@ -138,9 +142,10 @@ def write_transfer(a, plan):
     return out
 
 
-def build_dataset(a, plan):
-    p = paths(a.where)
-    records = rec_mod.read_records(p["cases"])
+def _fit_inputs(a, plan):
+    """The records a fit uses (the campaign's cases, and the v2 slice unless ``--no-v2-slice``), the number
+    of v2 slice records, the held-out case ids and the mesh correction (a path or None)."""
+    records = rec_mod.read_records(paths(a.where)["cases"])
     n_slice = 0
     v2 = a.where.v2_records
     if not a.no_v2_slice and v2.is_dir():
@@ -150,8 +155,38 @@ def build_dataset(a, plan):
     test_ids = [c["case_id"] for c in plan["cases"] if c["role"] == "test"]
     correction = (None if a.correction == "none" else
                   Path(a.correction) if a.correction else a.where.correction)
+    return records, n_slice, test_ids, correction
+
+
+def build_dataset(a, plan):
+    records, n_slice, test_ids, correction = _fit_inputs(a, plan)
     ds = kf.campaign_dataset(records, test_ids, correction=correction)
-    return ds, n_slice, sum(r["status"] == "done" for r in rec_mod.read_records(p["cases"]).values())
+    return ds, n_slice, sum(r["status"] == "done" for r in rec_mod.read_records(paths(a.where)["cases"]).values())
+
+
+def cmd_phase(a, plan=None):
+    """The five-input phase model on the finished cases (the means' inputs and split; A in rad), its held-out
+    history metrics into ``phase_fit.json``."""
+    p = paths(a.where)
+    plan = plan or kp.read_plan(p["plan"])
+    records, n_slice, test_ids, correction = _fit_inputs(a, plan)
+    ds = kf.campaign_phase_dataset(records, test_ids, correction=correction)
+    t0 = time.time()
+    model, metrics = kf.fit_phase(ds, p["models"] / "phase", n_members=a.members, adam_steps=a.adam_steps,
+                                  lbfgs_steps=a.lbfgs_steps)
+    n_test = len(ds.split["test_case_ids"])
+    out = {"n_cases": ds.n_cases, "n_slice": n_slice, "n_test": n_test, "modes": int(model.modes.shape[0]),
+           "fit_s": time.time() - t0, "metrics_test": metrics,
+           "recorded": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
+    p["phase_fit"].write_text(json.dumps(out, indent=1) + "\n")
+    cl, cpf, cpp = (metrics["CL_mean_eq7"], metrics["CP_aero_flap_from_histories_eq7"],
+                    metrics["CP_aero_pitch_from_histories_eq7"])
+    msg = (f"NS kinematics: phase model on {ds.n_cases - n_test} cases ({n_slice} of the v2 slice), {n_test} held out, "
+           f"{out['modes']} modes: <CL> max {cl['max_percent']:.2f} %, C_P,flap max {cpf['max_percent']:.2f} %, "
+           f"C_P,pitch max {cpp['max_percent']:.2f} % (from the histories)")
+    print(msg, flush=True)
+    _commit(a, [p["phase_fit"]], msg)
+    return out
 
 
 def cmd_fit(a, plan=None):
@@ -268,7 +303,9 @@ def cmd_auto(a):
             return 0
         results = cmd_fit(a, plan)
         if any(r["stop_met"] for r in results.values()):
-            print("stopping test met: " + ", ".join(m for m, r in results.items() if r["stop_met"]))
+            print("stopping test met: " + ", ".join(m for m, r in results.items() if r["stop_met"])
+                  + "; the phase model follows")
+            cmd_phase(a, plan)
             return 0
         if not cmd_next(a, plan):
             print("no next batch (budget spent, or no candidate far enough from the planned cases) "
@@ -278,7 +315,7 @@ def cmd_auto(a):
 
 def parse_args(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("step", choices=("plan", "run", "fit", "next", "status", "auto"))
+    ap.add_argument("step", choices=("plan", "run", "fit", "phase", "next", "status", "auto"))
     ap.add_argument("--commit", action="store_true", help="git-commit records, plan and curve as they land")
     ap.add_argument("--n-start", type=int, default=kp.N_START)
     ap.add_argument("--n-test", type=int, default=kp.N_TEST)
@@ -319,7 +356,8 @@ def main(argv, where, commit=None):
     (:class:`Locations`); ``commit(items, message)`` commits records as they land (with ``--commit``)."""
     a = parse_args(argv)
     a.where, a.commit_fn = where, commit
-    steps = {"plan": cmd_plan, "run": cmd_run, "fit": cmd_fit, "next": cmd_next, "status": cmd_status,
+    steps = {"plan": cmd_plan, "run": cmd_run, "fit": cmd_fit, "phase": cmd_phase, "next": cmd_next,
+             "status": cmd_status,
              "auto": cmd_auto}
     steps[a.step](a)
     return 0

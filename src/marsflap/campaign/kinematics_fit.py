@@ -88,6 +88,38 @@ def campaign_dataset(records, test_ids=(), name="ns_kinematics", correction=None
     return ds
 
 
+def campaign_phase_dataset(records, test_ids=(), name="ns_kinematics_phase", correction=None):
+    """The phase data set (Fourier coefficients of C_L, C_M,flap, C_M,pitch over the phase, from each record's
+    phase-binned histories) of the finished cases over the five inputs, the held-out ``test_ids`` as its
+    split; with ``correction``, the histories scaled by the mesh correction r(AR, k, Re) as the v3 phase model
+    (:func:`marsflap.campaign.mesh_correction.corrected_dataset` with ``histories=True``).  Unlike the means'
+    data set, A is in **radians** here: the unit of the variable table (``pitch_amplitude``) that the phase
+    component feeds and that the history metrics' eq. 4 rates take."""
+    from marsflap.surrogate.phase_model import records_phase_dataset
+    means = campaign_dataset(records, test_ids, correction=None)
+
+    def point(rec):
+        pt = rec_mod.point_with_kinematics(rec)
+        return {**pt, "pitch_amplitude": math.radians(pt["pitch_amplitude"])}
+    source = {**means.source, "kinematics": {**means.source["kinematics"], "inputs": "pitch_amplitude (rad), delta"}}
+    ds = records_phase_dataset(list(records.values()), name, source=source, input_names=INPUT_NAMES,
+                               point=point, test_case_ids=list(test_ids))
+    if correction is not None:
+        from .mesh_correction import corrected_dataset
+        ds = corrected_dataset(ds, correction, histories=True)
+    return ds
+
+
+def fit_phase(dataset, out_dir, n_members=5, seed=0, adam_steps=1500, lbfgs_steps=300):
+    """The five-input phase model (POD + one score ensemble per mode,
+    :func:`marsflap.surrogate.phase_model.train_phase_model`) on a :func:`campaign_phase_dataset`, written to
+    ``out_dir``; returns (model, its held-out history metrics)."""
+    from marsflap.surrogate.phase_model import train_phase_model
+    model = train_phase_model(dataset, out_dir, n_members=n_members, seed=seed, input_names=INPUT_NAMES,
+                              adam_steps=adam_steps, lbfgs_steps=lbfgs_steps)
+    return model, model.manifest["metrics"]["test"]
+
+
 def quasi_steady_outputs(x):
     """{output: values} of the quasi-steady model at box points ``x`` (n, 5) (A in degrees)."""
     from marsflap.physics import quasi_steady

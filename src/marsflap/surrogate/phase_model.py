@@ -102,25 +102,31 @@ def quasi_steady_phase_dataset(levels=grid.LEVELS, n_harmonics=mh.N_HARMONICS_DE
 
 
 def records_phase_dataset(records, name, n_harmonics=mh.N_HARMONICS_DEFAULT, source=None, split_seed=grid.SPLIT_SEED,
-                          n_test=None):
+                          n_test=None, input_names=grid.INPUT_NAMES, point=None, test_case_ids=None):
     """A phase data set from campaign records (:mod:`marsflap.campaign.records` dicts, schema 2) that
-    hold ``histories.phase_binned``; records without histories are skipped.  Inputs from each
-    record's ``point`` (the sizing inputs of the case)."""
+    hold ``histories.phase_binned``; records without histories are skipped.  Inputs ``input_names`` from
+    each record's ``point`` (the sizing inputs of the case), or from ``point(record)`` where given (the
+    five-input campaign: :func:`marsflap.campaign.records.point_with_kinematics`).  The split: the
+    ``test_case_ids`` present, or a seeded random one of ``n_test`` cases."""
     rows, ids = [], []
     for rec in records:
         binned = (rec.get("histories") or {}).get("phase_binned")
         if not binned or rec.get("status") != "done":
             continue
-        point = rec["point"]
+        pt = point(rec) if point is not None else rec["point"]
         c = [mh.harmonics_from_bins(np.asarray(binned[q]), n_harmonics, phase=binned["phase"]) for q in QUANTITIES]
-        rows.append(([point["aspect_ratio"], point["reduced_frequency"], point["Re"]], c))
+        rows.append(([float(pt[n]) for n in input_names], c))
         ids.append(rec["case_id"])
     if not rows:
         raise ValueError(f"none of the {len(records)} records holds phase-binned histories")
     x = np.array([r[0] for r in rows])
-    ds = phase_dataset(name, {n: x[:, i] for i, n in enumerate(grid.INPUT_NAMES)}, np.array([r[1] for r in rows]),
+    ds = phase_dataset(name, {n: x[:, i] for i, n in enumerate(input_names)}, np.array([r[1] for r in rows]),
                        ids, source or {}, n_harmonics)
-    ds.make_split(n_test if n_test is not None else max(1, round(len(ids) * grid.N_TEST / 125)), split_seed)
+    if test_case_ids is not None:
+        ds.split = {"seed": None, "test_case_ids": [c for c in test_case_ids if c in set(ids)],
+                    "rule": "the given held-out cases that hold histories"}
+    else:
+        ds.make_split(n_test if n_test is not None else max(1, round(len(ids) * grid.N_TEST / 125)), split_seed)
     return ds
 
 
