@@ -50,7 +50,10 @@ def vehicle_lines(v):
         f"{pw['casadi_graph_us_per_design']:.0f} us per design ({pw['casadi_graph_designs_timed']} designs timed): "
         f"{r['casadi_over_numpy_power_with_partials']:.0f}x; the two agree to {pw['max_rel_diff_numpy_vs_casadi']:.1e}.",
         "",
-        "Cost per design of the eq. 16-18 power, each size in its own process (peak = its maximum resident set):",
+        "Cost per design of the eq. 16-18 power, each size in its own process (peak = its maximum resident set), "
+        f"the sizes interleaved over {v.get('power_scaling_rounds', 1)} round(s) and the best round kept per size "
+        "(every round's cost per design is in vehicle.json: the machine's speed drifts during a run, up to 1.7x "
+        "between rounds on 2026-12-21, and interleaving spreads that drift over all sizes):",
         "",
         "| designs | values | per design | peak | values + partials | per design | peak |",
         "|---|---|---|---|---|---|---|",
