@@ -290,11 +290,11 @@ def local_mach_max(f, Phi, R, c_root, a, kappa=waveforms.KAPPA_DEFAULT, delta=wa
     V = np.asarray(V).ravel()
     dVdp = _jac_rows(J, len(t))                             # (peaks) x 8
     # 3) the best refined peak of each design (never below the best sample)
-    best = np.full(n, -np.inf)
-    arg = np.zeros(n, dtype=int)
-    for i in range(len(t)):
-        if V[i] > best[node[i]]:
-            best[node[i]], arg[node[i]] = V[i], i
+    # (every design has a peak: its best sample is one); per design the largest V, the first peak on ties
+    idx = np.arange(len(t))
+    order = np.lexsort((-idx, V, node))
+    arg = order[np.searchsorted(node[order], np.arange(n), side="right") - 1]
+    best = V[arg]
     sample_best = Vs.max(axis=1)
     if np.any(best < sample_best * (1.0 - 1e-12)):
         i = int(np.flatnonzero(best < sample_best * (1.0 - 1e-12))[0])
