@@ -41,7 +41,6 @@ os.environ.setdefault("OPENMDAO_REPORTS", "0")
 
 from marsflap.campaign.database import AVERAGING  # noqa: E402
 from marsflap.campaign.ns_training import train_ns_surrogate  # noqa: E402
-from marsflap.surrogate.registry import OPTIONAL_MODELS  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 DATASET = HERE / "results" / "ns_database" / "navier_stokes.csv"
@@ -61,7 +60,7 @@ def parse_args(argv=None):
                    help="window of the means (default periods-2-n; first-two-periods: the paper's eq. 2)")
     p.add_argument("--mesh-correction", default=None, help="correction.json of runs/mesh_correction.py")
     p.add_argument("--phase", action="store_true", help="also train the phase-resolved model from the records")
-    p.add_argument("--install-as", default="navier-stokes-v2", choices=sorted(OPTIONAL_MODELS),
+    p.add_argument("--install-as", default="navier-stokes-v2", choices=("navier-stokes-v2", "navier-stokes-v3"),
                    help="registered name a corrected model (--mesh-correction --phase --install) installs as "
                         "(default navier-stokes-v2; navier-stokes-v3: the correction refit with the interior ladders)")
     p.add_argument("--phase-only", action="store_true",

@@ -132,3 +132,44 @@ def test_bad_options(campaign):
         campaign.parse_args(["run", "--stop-at", "25:00"])
     with pytest.raises(SystemExit):
         campaign.parse_args(["walk"])
+
+
+def test_export_turns_A_into_radians_exactly_and_sizing_runs_on_the_directory(campaign, tmp_path, capsys):
+    import numpy as np
+    import openmdao.api as om
+
+    from marsflap.campaign import kinematics_export as kx
+    from marsflap.groups.hover_vehicle import HoverVehicle
+    from marsflap.surrogate.network import Ensemble
+    campaign.main(["plan", "--n-start", "12", "--n-test", "4"])
+    campaign.main(["run", "--roles", "train,test", "--no-progress"])
+    with pytest.raises(SystemExit, match="no 'ns' fit on record"):
+        campaign.main(["export"])
+    campaign.main(["fit", "--modes", "ns", *TINY_FIT])
+    campaign.main(["phase", "--members", "2", "--adam-steps", "30", "--lbfgs-steps", "5"])
+    with pytest.raises(SystemExit, match="install refused: the latest 'ns' fit has not met the stopping test"):
+        campaign.main(["export", "--install"])
+    campaign.main(["export"])
+    model = tmp_path / "out" / "model"
+    assert "stopping test NOT met" in capsys.readouterr().out
+    deg = Ensemble.load(tmp_path / "out" / "models" / "ns" / "CL")
+    rad = Ensemble.load(model / "CL")
+    assert rad.manifest["input_units"] == {"pitch_amplitude": "rad"} and "stopping test NOT met" in rad.manifest["label"]
+    rng = np.random.default_rng(0)
+    x = np.column_stack([rng.uniform(2, 6, 50), rng.uniform(0.2, 0.6, 50), 10 ** rng.uniform(2, 4, 50),
+                         rng.uniform(25, 65, 50), rng.uniform(0.5, 5, 50)])
+    assert kx.predictions_agree(deg, rad, x) < 1e-12
+    lo, hi = rad.domain["pitch_amplitude"]
+    assert 0.4 < lo < hi < 1.2
+    # the directory is a model: the whole vehicle (eq. 16-18 from its phase model) with A and delta as inputs
+    prob = om.Problem(reports=False)
+    prob.model.add_subsystem("v", HoverVehicle(num_nodes=1, surrogate=str(model), kinematics_inputs=True,
+                                               domain_check="ignore"), promotes=["*"])
+    prob.setup()
+    prob.set_val("mass", 0.01, units="kg")
+    prob.set_val("aspect_ratio", 4.0)
+    prob.set_val("reduced_frequency", 0.3)
+    prob.set_val("pitch_amplitude", 40.0, units="deg")
+    prob.set_val("delta", 1.5)
+    prob.run_model()
+    assert np.isfinite(prob.get_val("P_total")).all() and prob.get_val("CL")[0] > 0

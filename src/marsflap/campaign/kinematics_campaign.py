@@ -16,13 +16,16 @@ Steps (``marsflap.campaign.kinematics_plan``, ``.kinematics_fit``, ``.adaptive_s
 * ``phase``: the five-input phase model (POD of the C_L, C_M histories + score networks, A in rad) on the same
   records and split, its held-out history metrics into ``phase_fit.json`` (``auto`` runs it once the stopping
   test is met), so that eq. 16-18 works with the new inputs.
+* ``export``: the latest ``ns`` fit and the phase model as a model directory with A in rad
+  (:mod:`.kinematics_export`), usable by path as ``surrogate=`` of sizing and power; ``--install`` registers
+  it as 'navier-stokes-kinematics', refused until the stopping test is met.
 * ``next``: the next adaptive batch (ensemble disagreement x relevance, minimum distance) into the plan.
 * ``status``: budget, cases, machine hours, the learning curve, the stopping test, the transfer check.
 * ``auto``: plan (if none) -> run -> fit -> (stop test met or budget spent? stop) -> next -> run ..., the
   one resumable command of the campaign.
 
 Usage: python runs/ns_kinematics_campaign.py auto --commit --stop-at HH:MM [--n-procs 2] [--batch-size 16]
-       python runs/ns_kinematics_campaign.py {plan,run,fit,phase,next,status} [options]
+       python runs/ns_kinematics_campaign.py {plan,run,fit,phase,export,next,status} [options]
 """
 
 import argparse
@@ -33,6 +36,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from marsflap.campaign import adaptive_sampling as ads
+from marsflap.campaign import kinematics_export as kx
 from marsflap.campaign import kinematics_fit as kf
 from marsflap.campaign import kinematics_plan as kp
 from marsflap.campaign import records as rec_mod
@@ -221,6 +225,27 @@ def cmd_fit(a, plan=None):
     return results
 
 
+def cmd_export(a):
+    """The latest ``ns`` fit (and the phase model) as a model directory with A in rad (``--to``, default
+    ``out/ns_kinematics/model``), or with ``--install`` as the registered 'navier-stokes-kinematics' (only
+    once the stopping test is met)."""
+    from marsflap.surrogate.registry import OPTIONAL_MODELS
+    p = paths(a.where)
+    curve = [r for r in ads.read_learning_curve(p["curve"]) if r["mode"] == "ns"]
+    if not curve:
+        raise SystemExit("export: no 'ns' fit on record yet; run the fit step first")
+    latest = max(curve, key=lambda r: r["n_train"])
+    to = OPTIONAL_MODELS["navier-stokes-kinematics"] if a.install else Path(a.to or a.where.out / "model")
+    try:
+        labels = kx.export_model(p["models"], to, latest, require_stop=a.install)
+    except ValueError as exc:
+        raise SystemExit(str(exc)) from None
+    print(f"exported to {to}: {labels['CL']}")
+    if a.install:
+        _commit(a, [to], "NS kinematics: install navier-stokes-kinematics (" + labels["CL"] + ")")
+    return to
+
+
 def cmd_next(a, plan=None):
     p = paths(a.where)
     plan = plan or kp.read_plan(p["plan"])
@@ -315,7 +340,7 @@ def cmd_auto(a):
 
 def parse_args(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("step", choices=("plan", "run", "fit", "phase", "next", "status", "auto"))
+    ap.add_argument("step", choices=("plan", "run", "fit", "phase", "export", "next", "status", "auto"))
     ap.add_argument("--commit", action="store_true", help="git-commit records, plan and curve as they land")
     ap.add_argument("--n-start", type=int, default=kp.N_START)
     ap.add_argument("--n-test", type=int, default=kp.N_TEST)
@@ -336,6 +361,9 @@ def parse_args(argv=None):
     ap.add_argument("--batch-size", type=int, default=16)
     ap.add_argument("--n-candidates", type=int, default=4096)
     ap.add_argument("--min-distance", type=float, default=ads.MIN_DISTANCE)
+    ap.add_argument("--to", default=None, help="export: the model directory to write (default out/ns_kinematics/model)")
+    ap.add_argument("--install", action="store_true",
+                    help="export: install as the registered 'navier-stokes-kinematics' (stopping test met only)")
     ap.add_argument("--no-progress", action="store_true")
     a = ap.parse_args(argv)
     bad = [m for m in a.modes.split(",") if m not in kf.MODES] + [r for r in a.roles.split(",")
@@ -356,7 +384,8 @@ def main(argv, where, commit=None):
     (:class:`Locations`); ``commit(items, message)`` commits records as they land (with ``--commit``)."""
     a = parse_args(argv)
     a.where, a.commit_fn = where, commit
-    steps = {"plan": cmd_plan, "run": cmd_run, "fit": cmd_fit, "phase": cmd_phase, "next": cmd_next,
+    steps = {"plan": cmd_plan, "run": cmd_run, "fit": cmd_fit, "phase": cmd_phase, "export": cmd_export,
+             "next": cmd_next,
              "status": cmd_status,
              "auto": cmd_auto}
     steps[a.step](a)

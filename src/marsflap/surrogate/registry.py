@@ -36,7 +36,10 @@ OPTIONAL_MODELS = {"navier-stokes-v2": DATA_DIR / "navier_stokes_v2",
                    # LOW FIDELITY, issue 22: the quasi-steady model over (AR, k, Re, A, delta), the first model
                    # whose networks take the pitch amplitude and rotation shape as inputs
                    # (marsflap.surrogate.quasi_steady_kinematics.build_model)
-                   "quasi-steady-kinematics": DATA_DIR / "quasi_steady_kinematics"}
+                   "quasi-steady-kinematics": DATA_DIR / "quasi_steady_kinematics",
+                   # HIGH FIDELITY, issue 22: the five-input NS campaign's model (runs/ns_kinematics_campaign.py
+                   # export --install, refused until its held-out stopping test is met)
+                   "navier-stokes-kinematics": DATA_DIR / "navier_stokes_kinematics"}
 MODELS.update({name: path for name, path in OPTIONAL_MODELS.items() if (path / "CL.json").exists()})
 
 #: the model used when none is named: the v3 model (issue 19; v2 and the medium models stay selectable by name)
