@@ -36,10 +36,21 @@ def test_stated_precision_is_the_registry_s(vehicle):
     assert sources["CL"]["combined"] == pytest.approx(np.hypot(acc["CL"], sources["CL"]["ensemble_spread"]))
 
 
-def test_a_model_without_stated_precision_has_only_the_spread():
-    # the medium-mesh NS model without the mesh correction states no rms error (the quasi-steady models
-    # carry their difference to the NS data: tests/surrogate/test_ns_setup_validation.py)
-    acc, stated = u.stated_precision("navier-stokes"), u.precision_stated("navier-stokes")
+def test_a_model_without_stated_precision_has_only_the_spread(tmp_path):
+    # every shipped model states a precision (tests/surrogate/test_ns_setup_validation.py); a model trained
+    # on other data states none: here the medium NS networks relabelled as trained on 'my_data'
+    import json
+    import shutil
+
+    from marsflap.surrogate.registry import model_directory
+    own = tmp_path / "own_model"
+    shutil.copytree(model_directory("navier-stokes"), own)
+    for f in own.glob("*.json"):
+        m = json.loads(f.read_text())
+        if "trained_on" in m:
+            m["trained_on"]["dataset"] = "my_data"
+            f.write_text(json.dumps(m))
+    acc, stated = u.stated_precision(str(own)), u.precision_stated(str(own))
     assert acc == {q: 0.0 for q in u.QUANTITIES} and not any(stated.values())
     text = u.source_text("CL", u.error_sources(acc, {"CL": np.array([0.01])}, stated)["CL"])
     assert "no data precision stated" in text and "ensemble spread (network disagreement) 1 %" in text

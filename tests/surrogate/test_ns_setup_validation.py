@@ -59,3 +59,20 @@ def test_low_fidelity_band_is_the_recorded_qs_ns_difference():
     ns = uncertainty.error_sources(uncertainty.stated_precision("default"), {"CL": [0.001]},
                                    uncertainty.precision_stated("default"))["CL"]
     assert "(stated combined rms error against finer meshes, taken as half-width)" in uncertainty.source_text("CL", ns)
+
+
+def test_medium_mesh_band_is_the_recorded_distance_to_the_finer_meshes():
+    """MEDIUM_MESH_ERROR is the rms over the 13 ladders of (target - medium)/target, from the v3 correction's
+    record, and it is the band of the uncorrected medium model."""
+    import json
+    import math
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[2]
+    rec = json.loads((root / registry.MEDIUM_MESH_ERROR["record"]).read_text())
+    for q, stated in registry.MEDIUM_MESH_ERROR["rms_pct"].items():
+        e = [1.0 - 1.0 / p["r"] for p in rec["quantities"][q]["points"]]
+        assert len(e) == 13
+        assert stated == pytest.approx(100 * math.sqrt(sum(x * x for x in e) / len(e)), abs=0.05)
+    assert registry.stated_precision("navier-stokes")["CL"] == pytest.approx(0.118)
+    assert "13 resolution ladders" in registry.precision_basis("navier-stokes")
+    assert "CL 11.8 %" in registry.describe("navier-stokes")

@@ -230,6 +230,19 @@ LOW_FIDELITY_ERROR = {
     "record": "runs/results/compare_qs_ns/compare_qs_ns.csv",
 }
 
+#: the uncorrected medium-mesh NS models' distance to the finer meshes: the rms over the 13 resolution
+#: ladders of (target - medium)/target, target the Richardson (or finest-level) value of each ladder
+#: (runs/results/mesh_correction_v3/correction.json, ``quantities.*.points[].r`` = target/medium; a test
+#: keeps these equal to it).  Mostly a bias: medium <CL> is on average 9.3 % below the target (the mesh
+#: correction of the v2/v3 models removes it).  This is the band an uncorrected medium number carries.
+MEDIUM_MESH_ERROR = {
+    "datasets": ("navier_stokes", "navier_stokes_first_two_periods"),
+    "rms_pct": {"CL": 11.8, "CP_aero_flap": 10.7, "CP_aero_pitch": 3.3},
+    "basis": ("uncorrected medium-mesh NS data: rms of (target - medium)/target over the 13 resolution ladders "
+              "(mostly a bias, medium below the finer meshes; runs/results/mesh_correction_v3), taken as half-width"),
+    "record": "runs/results/mesh_correction_v3/correction.json",
+}
+
 #: what the precision of corrected NS data is (the text beside a band)
 CORRECTED_NS_BASIS = "stated combined rms error against finer meshes, taken as half-width"
 
@@ -242,18 +255,21 @@ def stated_precision(name="default"):
     """{quantity: relative error} the band of model ``name`` rests on: for mesh-corrected NS data the
     combined error (an rms relative error against marsflap's finer meshes, campaign.mesh_correction)
     from the manifest of its <CL> network; for the low-fidelity quasi-steady models their rms
-    difference to the NS data (:data:`LOW_FIDELITY_ERROR`); {} where nothing is stated."""
+    difference to the NS data (:data:`LOW_FIDELITY_ERROR`); for the uncorrected medium-mesh NS models
+    their rms distance to the finer meshes (:data:`MEDIUM_MESH_ERROR`); {} where nothing is stated."""
     trained_on = _trained_on(name)
-    if trained_on.get("dataset") in LOW_FIDELITY_ERROR["datasets"]:
-        return {q: v / 100.0 for q, v in LOW_FIDELITY_ERROR["rms_pct"].items()}
+    for table in (LOW_FIDELITY_ERROR, MEDIUM_MESH_ERROR):
+        if trained_on.get("dataset") in table["datasets"]:
+            return {q: v / 100.0 for q, v in table["rms_pct"].items()}
     source = trained_on.get("source") or {}
     return {q: float(e) for q, e in ((source.get("mesh_correction") or {}).get("combined_error") or {}).items()}
 
 
 def precision_basis(name="default"):
     """What :func:`stated_precision` of model ``name`` measures (a phrase for band texts), None if nothing."""
-    if _trained_on(name).get("dataset") in LOW_FIDELITY_ERROR["datasets"]:
-        return LOW_FIDELITY_ERROR["basis"]
+    for table in (LOW_FIDELITY_ERROR, MEDIUM_MESH_ERROR):
+        if _trained_on(name).get("dataset") in table["datasets"]:
+            return table["basis"]
     return CORRECTED_NS_BASIS if stated_precision(name) else None
 
 
@@ -269,6 +285,9 @@ def describe(name="default"):
     if dataset in LOW_FIDELITY_ERROR["datasets"]:
         accuracy = (f"accuracy: {LOW_FIDELITY_ERROR['basis'].replace(', taken as half-width', '')}: "
                     + ", ".join(f"{q} {v:.1f} %" for q, v in LOW_FIDELITY_ERROR["rms_pct"].items()))
+    elif dataset in MEDIUM_MESH_ERROR["datasets"]:
+        accuracy = (f"{accuracy}; precision: rms distance to the finer meshes over the 13 resolution ladders "
+                    + ", ".join(f"{q} {v:.1f} %" for q, v in MEDIUM_MESH_ERROR["rms_pct"].items()))
     elif corrected:     # the corrected data carry their own measured error (campaign.mesh_correction)
         accuracy = ("precision (against marsflap's own finer meshes): mesh-corrected medium data, "
                     "combined error (leave-one-out and target uncertainty) " + ", ".join(f"{q} {100 * e:.1f} %" for q, e in corrected.items()))
