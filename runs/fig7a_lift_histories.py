@@ -4,8 +4,9 @@
 The rows and tables are ``marsflap.campaign.lift_histories``.  Each design is sized with ``--surrogate`` (the shipped model by default); its lift history over one
 period comes from the phase model of ``--phase-surrogate`` (:mod:`marsflap.surrogate.phase_model`:
 Fourier series of C_L(tau); the title names its data and fidelity) and, where a record of the same
-design with phase-binned histories exists under ``--records`` (the v2 Table 3 runs,
-``runs/results/fig6_ns_v2/cases``), the NS phase-bin means over the averaged periods.  The table
+design with phase-binned histories exists under ``--records`` (the Table 3 runs at the v3 settings,
+``runs/results/fig6_ns_v3/cases``, by default scaled by the v3 mesh correction as the default model's
+training histories were), the NS phase-bin means over the averaged periods.  The table
 gives <CL> of both and the rms difference of the histories (bin means of the series against the NS
 bins) over the amplitude of the NS history.
 
@@ -23,15 +24,17 @@ from marsflap.campaign.lift_histories import histories, write_tables  # noqa: E4
 from marsflap.campaign.study_plots import plot_lift_histories as plot  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
-RECORDS = HERE / "results" / "fig6_ns_v2" / "cases"
+RECORDS = HERE / "results" / "fig6_ns_v3" / "cases"
+CORRECTION = HERE / "results" / "mesh_correction_v3" / "correction.json"
 DOCS = HERE.parent / "docs" / "figures"
 
 
 def main(argv=None):
     ap_ = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap_.add_argument("--phase-surrogate", default="default")
-    ap_.add_argument("--mesh-correction", default=None,
-                     help="correction.json: scale the NS histories by r_CL (compare with a corrected model)")
+    ap_.add_argument("--mesh-correction", default=str(CORRECTION),
+                     help="correction.json: scale the NS histories by r_CL (compare with a corrected model; "
+                          "default the v3 one; 'none': the medium-mesh histories as they are)")
     ap_.add_argument("--surrogate", default="default")
     ap_.add_argument("--records", default=str(RECORDS))
     ap_.add_argument("--out", default="out/fig7a_lift_histories")
@@ -39,9 +42,10 @@ def main(argv=None):
     args = ap_.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    rows, label = histories(args.phase_surrogate, args.records, args.surrogate,
-                            mesh_correction=args.mesh_correction)
-    ns_label = "medium mesh x mesh correction" if args.mesh_correction else "medium mesh"
+    correction = None if args.mesh_correction == "none" else args.mesh_correction
+    rows, label = histories(args.phase_surrogate, args.records, args.surrogate, mesh_correction=correction)
+    ns_label = (f"{Path(args.records).parent.name}, "
+                + ("medium mesh x mesh correction" if correction else "medium mesh"))
     plot(rows, label, out / "fig7a_lift_histories.png", DOCS if args.docs else None, ns_label)
     write_tables(rows, label, out, ns_label)
     print((out / "fig7a_lift_histories.md").read_text())

@@ -4,7 +4,7 @@
 
 Each design is sized with the given surrogate; its lift history over one period comes from a phase
 model (:mod:`marsflap.surrogate.phase_model`: Fourier series of C_L(tau)) and, where a record of the
-same design with phase-binned histories exists in the records folder (the v2 Table 3 runs), the NS
+same design with phase-binned histories exists in the records folder (the Table 3 runs), the NS
 phase-bin means over the averaged periods.  The table gives <CL> of both and the rms difference of the
 histories (bin means of the series against the NS bins) over the amplitude of the NS history.
 """
@@ -100,7 +100,7 @@ def write_tables(rows, label, out, ns_label="medium mesh"):
                                            else float("nan") for r in rows]}
     write_csv(out / "fig7a_lift_histories.csv", cols)
     lines = [f"# C_L over a cycle, AR {ASPECT_RATIO:g}, k {K:g} (Fig. 7a analogue)", "",
-             f"Surrogate: phase model of {label}.  NS: phase-bin means of the v2 Table 3 records "
+             f"Surrogate: phase model of {label}.  NS: phase-bin means of the Table 3 records "
              f"({ns_label}).", "",
              "| m (g) | Re | <CL> surrogate | <CL> NS | history rms / amplitude |", "|---|---|---|---|---|"]
     for r in rows:
