@@ -129,6 +129,24 @@ def mean_axis_power_function(n_harmonics=N_HARMONICS_DEFAULT, samples_per_period
 #: call does not grow with the number of designs beyond its inputs and outputs
 CHUNK_ELEMENTS = 2 ** 20
 
+
+class _Workspace:
+    """The (chunk x samples) float arrays of one :func:`mean_axis_power` call, allocated once and reused
+    by every chunk (``get(name, rows)``: the first ``rows`` rows, C-contiguous).  Fresh 8 MB temporaries
+    per chunk made the cost per design depend on the allocator's state: glibc returns such blocks to
+    the kernel and faults their pages in again, and 10^6 designs ran 1.7x cheaper per design than 10^3
+    (bench/results/vehicle.json, 2026-12-21); with the buffers reused the cost is that of the arithmetic."""
+
+    def __init__(self, rows, samples):
+        self.shape = (int(rows), int(samples))
+        self._buffers = {}
+
+    def get(self, name, rows):
+        buf = self._buffers.get(name)
+        if buf is None:
+            buf = self._buffers[name] = np.empty(self.shape)
+        return buf[:rows]
+
 #: per inertia model and axis: the inertial basis rows of the eq. 15 power (names of
 #: :func:`_shape_basis_function`'s rows) and their design coefficients as monomials
 #: (constant, exponents of f, Phi, R, c_root, m_w); p_in,i(tau) = sum_j coef_j e_j(tau)
@@ -214,19 +232,22 @@ def _monomials(terms, kin):
     return coef, expo
 
 
-def _axis_means(a_in, a_ae, E_in, u, B, N, partials, dE_in=None, du=None):
+def _axis_means(a_in, a_ae, E_in, u, B, N, partials, work, dE_in=None, du=None):
     """The three positive-part means (eq. 16-17, one period, eq. 2) of one axis for a chunk of designs
     sharing the waveform shape: inertial p_in = a_in @ E_in, aerodynamic p_ae = a_ae @ (u B), summed
-    p = p_in + p_ae (rows: designs, columns: samples).  Returns (values, sums): values {'sum', 'aero',
-    'inertial'} (nb,); sums (partials) per mean the masked row sums Y = mask @ E.T over the mean's
-    basis rows and, per shape parameter with a non-zero derivative, D_theta = mask @ dE_theta.T."""
+    p = p_in + p_ae (rows: designs, columns: samples), in the reused buffers of ``work``
+    (:class:`_Workspace`).  Returns (values, sums): values {'sum', 'aero', 'inertial'} (nb,); sums
+    (partials) per mean the masked row sums Y = mask @ E.T over the mean's basis rows and, per shape
+    parameter with a non-zero derivative, D_theta = mask @ dE_theta.T."""
+    nb = len(a_in)
     E_ae = u * B                                                        # (nc, N) aerodynamic rows
     E = np.vstack([E_in, E_ae])
-    p_ae = a_ae @ E_ae
-    p = np.hstack([a_in, a_ae]) @ E                                     # p_in + p_ae in one product
-    # masks before the positive parts overwrite p, p_ae in place (no further (nb, N) temporaries)
-    m = p > 0.0
-    m_ae = p_ae > 0.0
+    p_ae = np.matmul(a_ae, E_ae, out=work.get("p_ae", nb))
+    p = np.matmul(np.hstack([a_in, a_ae]), E, out=work.get("p", nb))   # p_in + p_ae in one product
+    if partials:
+        # the masks (as floats, the sums' operands) before the positive parts overwrite p, p_ae in place
+        mf = np.greater(p, 0.0, out=work.get("mask", nb))
+        mf_ae = np.greater(p_ae, 0.0, out=work.get("mask_ae", nb))
     values = {"sum": np.maximum(p, 0.0, out=p).sum(axis=1) / N,
               "aero": np.maximum(p_ae, 0.0, out=p_ae).sum(axis=1) / N}
     one_in = E_in.shape[0] == 1                     # paper inertia: the inertial sign set is the shape's
@@ -236,17 +257,17 @@ def _axis_means(a_in, a_ae, E_in, u, B, N, partials, dE_in=None, du=None):
         Y_in_row = np.array([np.sum(E_in[0][m_in_row])])
         values["inertial"] = a_in[:, 0] * Y_in_row[0] / N
     else:
-        p_in = a_in @ E_in
-        m_in = p_in > 0.0
+        p_in = np.matmul(a_in, E_in, out=work.get("p_in", nb))
+        if partials:
+            mf_in = np.greater(p_in, 0.0, out=work.get("mask_in", nb))
         values["inertial"] = np.maximum(p_in, 0.0, out=p_in).sum(axis=1) / N
     if not partials:
         return values, None
-    mf, mf_ae = m.astype(float), m_ae.astype(float)
     sums = {"sum": {"Y": mf @ E.T}, "aero": {"Y": mf_ae @ E_ae.T}}
     if one_in:
         sums["inertial"] = {"Y": np.broadcast_to(Y_in_row, (len(a_in), 1))}
     else:
-        sums["inertial"] = {"Y": m_in.astype(float) @ E_in.T}
+        sums["inertial"] = {"Y": mf_in @ E_in.T}
     for i in range(3):
         dEi = dE_in[i] if dE_in is not None else None
         dui = du[i] if du is not None else None
@@ -261,12 +282,13 @@ def _axis_means(a_in, a_ae, E_in, u, B, N, partials, dE_in=None, du=None):
             if one_in:
                 sums["inertial"][i] = np.broadcast_to(np.array([np.sum(dEi[0][m_in_row])]), (len(a_in), 1))
             else:
-                sums["inertial"][i] = m_in.astype(float) @ dEi.T
+                sums["inertial"][i] = mf_in @ dEi.T
     return values, sums
 
 
-def _chunk_axis_power(kin, Mr, cmf, cmp_, shape, samples_per_period, inertia, partials, shape_partials, B):
-    """:func:`mean_axis_power` on one chunk of designs sharing the waveform shape (kappa, delta, A)."""
+def _chunk_axis_power(kin, Mr, cmf, cmp_, shape, samples_per_period, inertia, partials, shape_partials, B, work):
+    """:func:`mean_axis_power` on one chunk of designs sharing the waveform shape (kappa, delta, A), in the
+    buffers of ``work`` (:class:`_Workspace`)."""
     N = int(samples_per_period)
     basis_ = _shape_basis(N, inertia, *shape)
     values, d = {}, {}
@@ -278,7 +300,7 @@ def _chunk_axis_power(kin, Mr, cmf, cmp_, shape, samples_per_period, inertia, pa
         a_ae = -g[:, None] * cm
         dE = basis_[axis, "dE"] if shape_partials else None
         du = basis_[axis, "du"] if shape_partials else None
-        v, sums = _axis_means(a_in, a_ae, basis_[axis, "E"], basis_[axis, "u"], B, N, partials, dE, du)
+        v, sums = _axis_means(a_in, a_ae, basis_[axis, "E"], basis_[axis, "u"], B, N, partials, work, dE, du)
         names = {"sum": f"P_{axis}", "aero": f"P_aero_{axis}", "inertial": f"P_inertial_{axis}"}
         for key, out in names.items():
             values[out] = v[key]
@@ -336,6 +358,7 @@ def _mean_axis_power_numpy(P, Mr, cmf, cmp_, samples_per_period, inertia, partia
         bounds = np.searchsorted(inv[order], np.arange(len(uniq) + 1))
         groups = [(tuple(float(x) for x in uniq[g]), order[bounds[g]:bounds[g + 1]]) for g in range(len(uniq))]
     chunk = max(1, CHUNK_ELEMENTS // N)
+    work = _Workspace(min(chunk, n), N)
     values = {o: np.empty(n) for o in OUTPUTS}
     d = None
     if partials:
@@ -352,7 +375,7 @@ def _mean_axis_power_numpy(P, Mr, cmf, cmp_, samples_per_period, inertia, partia
             sl = slice(start, start + chunk) if idx is None else idx[start:start + chunk]
             kin = {x: P[ip.PARAMS.index(x), sl] for x in _COEF_PARAMS}
             v, dd = _chunk_axis_power(kin, Mr[sl], cmf[sl], cmp_[sl], shape, N, inertia, partials,
-                                      shape_partials, B)
+                                      shape_partials, B, work)
             for o in OUTPUTS:
                 values[o][sl] = v[o]
                 if partials:
