@@ -18,11 +18,16 @@ Private uses replaced by public API (so not wrapped here), as of 3.45.1:
 * a design problem's settings: a :class:`~marsflap.explore.optimise.DesignProblem` object next to
   the Problem (was an attribute ``_marsflap_design`` set on the Problem).
 
-This module sits below every other marsflap layer (it imports only OpenMDAO), so physics,
-components, groups, explore and the CLI may all use it.
+This module sits below every other marsflap layer (it imports only OpenMDAO, scipy and
+:mod:`marsflap.block_lu`, plain numpy/scipy), so physics, components, groups, explore and the CLI may
+all use it.
 """
 
+import numpy as np
 import openmdao.api as om
+from scipy.sparse import csc_matrix
+
+from . import block_lu
 
 #: the OpenMDAO version every wrapper was checked against
 OPENMDAO_CHECKED = "3.45.1"
@@ -31,7 +36,8 @@ OPENMDAO_CHECKED = "3.45.1"
 #: src/marsflap for these and for every other private name of OpenMDAO's classes)
 PRIVATE_NAMES = ("_iter_count", "_system", "_outputs", "_inputs", "_problem", "_vectors", "_set_design_vars",
                  "_run_solve_nonlinear", "_compute_totals", "_read_only", "_run_case",
-                 "_get_recorder_metadata", "_metadata", "_problem_meta")
+                 "_get_recorder_metadata", "_metadata", "_problem_meta", "_linearize", "_get_assembled_jac",
+                 "_lu")
 
 
 # ---- solvers ------------------------------------------------------------------------------------
@@ -51,6 +57,34 @@ def solver_system(solver):
     failure messages of the sizing and mission Newton solvers (``report_failure``) need it to name
     the designs that did not converge."""
     return solver._system()
+
+
+class BlockDiagonalDirectSolver(om.DirectSolver):
+    """``om.DirectSolver`` (assembled CSC Jacobian) that factorises a Jacobian made of many small
+    independent blocks (a vectorised loop: one block per design) block by block
+    (:mod:`marsflap.block_lu`: the blocks' dense inverses in batches), instead of scipy's sparse LU of
+    the whole matrix; the same solution to round-off (tests/test_block_lu.py).  Anything else (a block
+    over :data:`marsflap.block_lu.MAX_BLOCK_SIZE` unknowns, a singular block, no assembled CSC matrix,
+    MPI) takes DirectSolver's own path, with its errors.  Declare it with ``assemble_jac=True``.
+
+    Why private: DirectSolver's factorisation is its private ``_linearize`` (3.45.1), which reads the
+    matrix from the private ``system._get_assembled_jac()`` and keeps the factors in ``self._lu``, whose
+    ``solve(b, trans)`` the public ``solve`` calls; a factorisation of another kind can only be put
+    there."""
+
+    def _linearize(self):
+        system = self._system()
+        jac = system._get_assembled_jac() if system.comm.size == 1 else None
+        matrix = jac.get_dr_do_matrix() if jac is not None else None
+        if isinstance(matrix, csc_matrix):
+            try:
+                lu, self.block_structure = block_lu.factor(matrix, getattr(self, "block_structure", None))
+            except np.linalg.LinAlgError:
+                lu = None
+            if lu is not None:
+                self._lu = lu
+                return
+        super()._linearize()
 
 
 # ---- models -------------------------------------------------------------------------------------

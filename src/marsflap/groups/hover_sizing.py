@@ -18,7 +18,7 @@ import numpy as np
 import openmdao.api as om
 from openmdao.utils.om_warnings import OpenMDAOWarning
 
-from .._openmdao_compat import solver_system
+from .._openmdao_compat import BlockDiagonalDirectSolver, solver_system
 from ..components.atmosphere import Atmosphere
 from ..components.kinematic_inputs import declare_kinematics_option
 from ..components.kinematics import K_CONVENTIONS, Kinematics
@@ -198,8 +198,9 @@ class LiftBalanceLoop(om.Group):
         newton.options["err_on_non_converge"] = True
         # bounds on Re (lower=1e-3 on the state) keep it positive through every step
         newton.linesearch = om.BoundsEnforceLS(bound_enforcement="scalar", iprint=-1)
-        # sparse LU of the assembled (block-diagonal over designs) Jacobian: scales to 10^4 designs
-        self.linear_solver = om.DirectSolver(assemble_jac=True)
+        # the assembled Jacobian is block-diagonal over designs (10 unknowns each): its blocks inverted
+        # in batches, ~10x cheaper than a sparse LU of the whole matrix at 10^4 designs
+        self.linear_solver = BlockDiagonalDirectSolver(assemble_jac=True)
         self.options["assembled_jac_type"] = "csc"
 
     def guess_nonlinear(self, inputs, outputs, residuals):
