@@ -6,11 +6,11 @@
    derivatives (d<CL>/dRe from the network's Jacobian), from the same initial guess as HoverSizing
    (eq. 1 solved for Re with <CL> = 1, ``marsflap.physics.wing.explicit_reynolds``, refined by two
    fixed-point steps with the first ensemble member, ``refine_reynolds_guess``);
-3. OpenMDAO: HoverSizing(num_nodes=N) solved by its NewtonSolver (solve_subsystems, DirectSolver
-   on the assembled sparse Jacobian).  Timed twice: the first run_model after set-up (which also
+3. OpenMDAO: HoverSizing(num_nodes=N) solved by its NewtonSolver (solve_subsystems, the assembled
+   Jacobian factorised per design block, ``BlockDiagonalDirectSolver``).  Timed twice: the first run_model after set-up (which also
    builds the assembled Jacobian's sparse structure, once) and a second solve of the same designs
    from the default guess (the cost of every further solve); the ratios use the second, the first
-   is recorded beside it.
+   is recorded beside it; one more solve is profiled (cProfile) for where the time goes.
 
 All three solve to |2<L>/W - 1| <= 1e-10 and must agree on Re.  The bare Newton also gives the
 distribution of Newton iterations per design from the default guess.  Targets (issue 6): the
@@ -129,6 +129,46 @@ def openmdao_solve(mass, AR, k):
             t_first, c_first)
 
 
+#: where a profiled HoverSizing solve spends its time: (share, what, predicate on a profile entry's
+#: (file, line, function)); the rest is OpenMDAO's per-component bookkeeping and the other components
+PROFILE_SHARES = (
+    ("ensemble", "the <CL> networks' arithmetic (marsflap/surrogate/network.py)",
+     lambda f, fn: f.endswith(os.path.join("surrogate", "network.py"))),
+    ("linear_algebra", "factorising and solving the loop's Jacobian (marsflap/block_lu.py, numpy.linalg, "
+     "scipy's SuperLU)",
+     lambda f, fn: f.endswith("block_lu.py") or os.path.join("numpy", "linalg") in f
+     or "superlu" in fn.lower() or "gstrf" in fn),
+)
+
+
+def profile_openmdao(mass, AR, k):
+    """Shares of the profiled time (cProfile's own time per function, summed by :data:`PROFILE_SHARES`)
+    of one further HoverSizing solve; cProfile's per-call overhead inflates the Python-side shares."""
+    import cProfile
+    import pstats
+
+    from marsflap.problems import build_problem, set_inputs
+    prob = build_problem("sizing", len(mass))
+    prob.setup()
+    set_inputs(prob, {"mass": mass, "aspect_ratio": AR, "reduced_frequency": k})
+    prob.run_model()
+    prof = cProfile.Profile()
+    prof.enable()
+    prob.run_model()
+    prof.disable()
+    stats = pstats.Stats(prof).stats
+    total = sum(tt for _, _, tt, _, _ in stats.values())
+    shares = {name: 0.0 for name, _, _ in PROFILE_SHARES}
+    for (file, _, func), (_, _, tt, _, _) in stats.items():
+        for name, _, matches in PROFILE_SHARES:
+            if matches(file, func):
+                shares[name] += tt
+                break
+    shares = {name: v / total for name, v in shares.items()}
+    shares["rest"] = 1.0 - sum(shares.values())
+    return {"profiled_s": total, "shares": shares, "what": {name: what for name, what, _ in PROFILE_SHARES}}
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--n", type=int, default=10000, help="number of designs")
@@ -165,6 +205,7 @@ def main(argv=None):
         c_oms.append(c_om_i)
         t_firsts.append(t_first_i)
         c_firsts.append(c_first_i)
+    profile = profile_openmdao(mass, AR, k)
     t_np, t_om = min(t_nps), min(t_oms)
     c_np, c_om = min(c_nps), min(c_oms)
     t_first, c_first = min(t_firsts), min(c_firsts)
@@ -182,7 +223,7 @@ def main(argv=None):
                          "iterations_histogram": hist},
         "openmdao": {"setup_s": t_setup, "first_run_model_s": t_first, "first_run_model_cpu_s": c_first,
                      "first_runs_s": t_firsts, "run_model_s": t_om, "all_runs_s": t_oms, "ms_per_design": 1e3 * t_om / a.n,
-                     "newton_iterations": int(om_iters)},
+                     "newton_iterations": int(om_iters), "profile": profile},
         "ratios": {"loop_over_numpy_newton": t_loop_all / t_np, "loop_over_openmdao": t_loop_all / t_om,
                    "openmdao_over_numpy_newton": t_om / t_np,
                    "loop_over_openmdao_first_run": t_loop_all / t_first,
@@ -206,6 +247,7 @@ def main(argv=None):
     cr = res["cpu_ratios"]
     print(f"CPU-time ratios: loop/numpy {cr['loop_over_numpy_newton']:.1f}x, loop/OpenMDAO {cr['loop_over_openmdao']:.1f}x, "
           f"OpenMDAO/numpy {cr['openmdao_over_numpy_newton']:.2f}x")
+    print("OpenMDAO solve, profiled: " + ", ".join(f"{k} {100 * v:.0f} %" for k, v in profile["shares"].items()))
     print(f"agreement on Re: loop {diff_loop:.1e}, OpenMDAO {diff_om:.1e}; wrote {out / 'sizing.json'}")
     return 0 if max(diff_loop, diff_om) < 1e-8 else 1
 

@@ -143,16 +143,17 @@ def main():
         f"({r['openmdao_over_numpy_newton']:.2f}x).  Re agrees to "
         f"{max(s['agreement'].values()):.1e} between the three.",
         "",
-        f"Where the time goes (cProfile of the OpenMDAO solve at 10^4 designs with navier-stokes-v3, 2026-12-20): "
-        f"~85 % in the <CL> ensemble (5 members of 3-64-64-1 tanh networks), one evaluation with its Jacobian "
-        f"per Newton iteration ({s['openmdao']['newton_iterations']} here, all designs at once) plus the "
-        f"first, and ~12 % in the sparse LU factorisation of the assembled loop Jacobian (9 x 10^4 unknowns), "
-        f"the rest OpenMDAO's per-component bookkeeping.  The Newton starts from the explicit Re guess refined "
-        f"by two fixed-point steps with one ensemble member (`physics.wing.refine_reynolds_guess`; 5 -> 3 "
-        f"iterations), and the bare Newton uses the same guess.  The loop's cost is ~15-20 single-row "
-        f"ensemble evaluations per design, mostly Python call overhead; the vectorised solves are bound by "
-        f"the networks' arithmetic (two 64-wide tanh layers: ~8 us per design and member with the Jacobian, idle machine), so the ratio to "
-        f"the loop is set by that arithmetic against the loop's call overhead.",
+        f"Where the time goes (cProfile of one further OpenMDAO solve, its own time per function; the profiler's "
+        f"per-call overhead inflates the Python-side shares): "
+        + "; ".join(f"{100 * v:.0f} % {s['openmdao']['profile']['what'].get(k, 'the rest: OpenMDAO bookkeeping and the other components')}"
+                    for k, v in s["openmdao"]["profile"]["shares"].items())
+        + f".  The <CL> ensemble (5 members of 3-64-64-1 tanh networks) is evaluated with its Jacobian once per "
+        f"Newton iteration ({s['openmdao']['newton_iterations']} here, all designs at once) plus the first, as in the "
+        f"bare Newton; the Newton starts from the explicit Re guess refined by two fixed-point steps with one "
+        f"ensemble member (`physics.wing.refine_reynolds_guess`; 5 -> 3 iterations), and the bare Newton uses the "
+        f"same guess.  So the OpenMDAO / bare-Newton ratio is set by the linear algebra and the bookkeeping over the "
+        f"loop's 10 unknowns per design against the bare Newton's one.  The loop's cost is ~15-20 single-row "
+        f"ensemble evaluations per design, mostly Python call overhead.",
         "",
         "## Newton iterations from the default guess",
         "",

@@ -29,6 +29,9 @@ def test_bench_sizing_quick(tmp_path):
     assert r["agreement"]["max_rel_diff_Re_openmdao_vs_newton"] < 1e-8
     assert r["agreement"]["max_rel_diff_Re_loop_vs_newton"] < 1e-8
     assert sum(r["numpy_newton"]["iterations_histogram"].values()) == 200
+    shares = r["openmdao"]["profile"]["shares"]         # where a profiled solve spends its time
+    assert set(shares) == {"ensemble", "linear_algebra", "rest"} and abs(sum(shares.values()) - 1.0) < 1e-12
+    assert shares["ensemble"] > 0.0 and shares["linear_algebra"] > 0.0 and shares["rest"] > 0.0
 
 
 def test_bench_newton_iterations_quick(tmp_path):
