@@ -69,6 +69,7 @@ The flexible wing (section 3.4, before eq. 21) keeps the aerodynamic part alone,
 <Xi(-i_dot M_i^aero)>, from the same histories (``P_aero_flap``, ``P_aero_pitch`` here).
 """
 
+import threading
 from functools import lru_cache
 
 import casadi as ca
@@ -131,11 +132,12 @@ CHUNK_ELEMENTS = 2 ** 20
 
 
 class _Workspace:
-    """The (chunk x samples) float arrays of one :func:`mean_axis_power` call, allocated once and reused
-    by every chunk (``get(name, rows)``: the first ``rows`` rows, C-contiguous).  Fresh 8 MB temporaries
-    per chunk made the cost per design depend on the allocator's state: glibc returns such blocks to
-    the kernel and faults their pages in again, and 10^6 designs ran 1.7x cheaper per design than 10^3
-    (bench/results/vehicle.json, 2026-12-21); with the buffers reused the cost is that of the arithmetic."""
+    """The (chunk x samples) float arrays of :func:`mean_axis_power`, allocated once and reused by every
+    chunk and every later call of the thread (``get(name, rows)``: the first ``rows`` rows,
+    C-contiguous; :func:`_workspace`).  Fresh 8 MB temporaries per chunk made the cost per design
+    depend on the allocator's state: glibc returns such blocks to the kernel and faults their pages in
+    again, and 10^6 designs ran 1.7x cheaper per design than 10^3 (bench/results/vehicle.json,
+    2026-12-21); with the buffers reused the cost is that of the arithmetic."""
 
     def __init__(self, rows, samples):
         self.shape = (int(rows), int(samples))
@@ -146,6 +148,18 @@ class _Workspace:
         if buf is None:
             buf = self._buffers[name] = np.empty(self.shape)
         return buf[:rows]
+
+
+_WORKSPACES = threading.local()
+
+
+def _workspace(rows, samples):
+    """This thread's :class:`_Workspace` for chunks of up to ``rows`` designs of ``samples`` samples
+    (kept between calls: a call of one chunk would otherwise fault in its buffers every time)."""
+    work = getattr(_WORKSPACES, "work", None)
+    if work is None or work.shape[1] != samples or work.shape[0] < rows:
+        work = _WORKSPACES.work = _Workspace(rows, samples)
+    return work
 
 #: per inertia model and axis: the inertial basis rows of the eq. 15 power (names of
 #: :func:`_shape_basis_function`'s rows) and their design coefficients as monomials
@@ -358,7 +372,7 @@ def _mean_axis_power_numpy(P, Mr, cmf, cmp_, samples_per_period, inertia, partia
         bounds = np.searchsorted(inv[order], np.arange(len(uniq) + 1))
         groups = [(tuple(float(x) for x in uniq[g]), order[bounds[g]:bounds[g + 1]]) for g in range(len(uniq))]
     chunk = max(1, CHUNK_ELEMENTS // N)
-    work = _Workspace(min(chunk, n), N)
+    work = _workspace(min(chunk, n), N)
     values = {o: np.empty(n) for o in OUTPUTS}
     d = None
     if partials:
