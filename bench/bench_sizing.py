@@ -8,9 +8,9 @@
    fixed-point steps with the first ensemble member, ``refine_reynolds_guess``);
 3. OpenMDAO: HoverSizing(num_nodes=N) solved by its NewtonSolver (solve_subsystems, the assembled
    Jacobian factorised per design block, ``BlockDiagonalDirectSolver``).  Timed twice: the first run_model after set-up (which also
-   builds the assembled Jacobian's sparse structure, once) and a second solve of the same designs
-   from the default guess (the cost of every further solve); the ratios use the second, the first
-   is recorded beside it; one more solve is profiled (cProfile) for where the time goes.
+   builds the assembled Jacobian's sparse structure, once) and further solves of one problem from
+   the default guess (the cost of every further solve of a DOE or an optimiser), interleaved with
+   the bare Newton; the ratios use the further solves, the first is recorded beside them; one more solve is profiled (cProfile) for where the time goes.
 
 All three solve to |2<L>/W - 1| <= 1e-10 and must agree on Re.  The bare Newton also gives the
 distribution of Newton iterations per design from the default guess.  Targets (issue 6): the
@@ -141,16 +141,22 @@ PROFILE_SHARES = (
 )
 
 
+def build_sizing_problem(mass, AR, k):
+    """HoverSizing(num_nodes=len(mass)) set up with the designs, not yet run."""
+    from marsflap.problems import build_problem, set_inputs
+    prob = build_problem("sizing", len(mass))
+    prob.setup()
+    set_inputs(prob, {"mass": mass, "aspect_ratio": AR, "reduced_frequency": k})
+    return prob
+
+
 def profile_openmdao(mass, AR, k):
     """Shares of the profiled time (cProfile's own time per function, summed by :data:`PROFILE_SHARES`)
     of one further HoverSizing solve; cProfile's per-call overhead inflates the Python-side shares."""
     import cProfile
     import pstats
 
-    from marsflap.problems import build_problem, set_inputs
-    prob = build_problem("sizing", len(mass))
-    prob.setup()
-    set_inputs(prob, {"mass": mass, "aspect_ratio": AR, "reduced_frequency": k})
+    prob = build_sizing_problem(mass, AR, k)
     prob.run_model()
     prof = cProfile.Profile()
     prof.enable()
@@ -194,15 +200,23 @@ def main(argv=None):
     t_loop_all = t_loop * a.n / nl
     # the vectorised solves are short: best of --repeat (the machine is shared; the minimum is the
     # least disturbed), all repetitions recorded
-    t_nps, t_oms, c_nps, c_oms, t_firsts, c_firsts = [], [], [], [], [], []
+    t_nps, t_oms, c_nps, c_oms, t_firsts, c_firsts, t_news = [], [], [], [], [], [], []
+    # the ratio compares like with like: further solves of ONE problem, interleaved with the bare Newton
+    # in the same process (a new problem's arrays are fresh memory, which the allocator faults in: its
+    # second solve is recorded beside, as new_problem_runs_s)
+    steady = build_sizing_problem(mass, AR, k)
+    steady.run_model()
     for _ in range(a.repeat):
         t0, c0 = time.perf_counter(), time.process_time()
         re_np, iters = numpy_newton(mass, AR, k, ens, consts)
         t_nps.append(time.perf_counter() - t0)
         c_nps.append(time.process_time() - c0)
-        re_om, t_setup, t_om_i, om_iters, c_om_i, t_first_i, c_first_i = openmdao_solve(mass, AR, k)
-        t_oms.append(t_om_i)
-        c_oms.append(c_om_i)
+        t0, c0 = time.perf_counter(), time.process_time()
+        steady.run_model()
+        t_oms.append(time.perf_counter() - t0)
+        c_oms.append(time.process_time() - c0)
+        re_om, t_setup, t_new_i, om_iters, _, t_first_i, c_first_i = openmdao_solve(mass, AR, k)
+        t_news.append(t_new_i)
         t_firsts.append(t_first_i)
         c_firsts.append(c_first_i)
     profile = profile_openmdao(mass, AR, k)
@@ -223,6 +237,7 @@ def main(argv=None):
                          "iterations_histogram": hist},
         "openmdao": {"setup_s": t_setup, "first_run_model_s": t_first, "first_run_model_cpu_s": c_first,
                      "first_runs_s": t_firsts, "run_model_s": t_om, "all_runs_s": t_oms, "ms_per_design": 1e3 * t_om / a.n,
+                     "new_problem_runs_s": t_news,
                      "newton_iterations": int(om_iters), "profile": profile},
         "ratios": {"loop_over_numpy_newton": t_loop_all / t_np, "loop_over_openmdao": t_loop_all / t_om,
                    "openmdao_over_numpy_newton": t_om / t_np,

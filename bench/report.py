@@ -113,7 +113,9 @@ def main():
         f"{s['brentq_loop']['ms_per_design']:.3f} ms | 1 |",
         f"| bare numpy Newton, all designs at once | {s['numpy_newton']['wall_s']:.3f} s | "
         f"{s['numpy_newton']['ms_per_design'] * 1e3:.1f} us | loop / numpy = {r['loop_over_numpy_newton']:.1f}x |",
-        f"| OpenMDAO HoverSizing(num_nodes={s['n_designs']}) `run_model`, a solve after the first | "
+        f"| OpenMDAO HoverSizing(num_nodes={s['n_designs']}) `run_model`, further solves of one problem (interleaved "
+        f"with the bare Newton; a new problem's second solve: best "
+        f"{min(s['openmdao'].get('new_problem_runs_s') or [float('nan')]):.3f} s) | "
         f"{s['openmdao']['run_model_s']:.3f} s | {s['openmdao']['ms_per_design'] * 1e3:.1f} us | "
         f"loop / OpenMDAO = {r['loop_over_openmdao']:.1f}x; OpenMDAO / numpy = {r['openmdao_over_numpy_newton']:.2f}x |",
         f"| the first `run_model` after set-up (also builds the sparse Jacobian structure; set-up itself "
