@@ -20,7 +20,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "marsflap"
 #: the layers below.  ``solver`` is the deprecated alias of ``cfd``; the package root only holds
 #: ``__version__``.
 LAYERS = {
-    "__init__": 0, "physics": 0, "_openmdao_compat": 0, "variables": 0,
+    "__init__": 0, "physics": 0, "_openmdao_compat": 0, "variables": 0, "block_lu": 0,
     "cfd": 1, "solver": 1,
     "surrogate": 2,
     "components": 3,

@@ -132,34 +132,29 @@ CHUNK_ELEMENTS = 2 ** 20
 
 
 class _Workspace:
-    """The (chunk x samples) float arrays of :func:`mean_axis_power`, allocated once and reused by every
-    chunk and every later call of the thread (``get(name, rows)``: the first ``rows`` rows,
-    C-contiguous; :func:`_workspace`).  Fresh 8 MB temporaries per chunk made the cost per design
-    depend on the allocator's state: glibc returns such blocks to the kernel and faults their pages in
-    again, and 10^6 designs ran 1.7x cheaper per design than 10^3 (bench/results/vehicle.json,
-    2026-12-21); with the buffers reused the cost is that of the arithmetic."""
+    """(chunk x samples) buffers of :func:`mean_axis_power`, reused by every chunk and call of a thread
+    (``get(name, rows)``: the first rows); fresh 8 MB temporaries made the cost per design depend on
+    glibc's allocator (10^6 designs 1.7x cheaper per design than 10^3, bench/results, 2026-12-21)."""
 
     def __init__(self, rows, samples):
-        self.shape = (int(rows), int(samples))
-        self._buffers = {}
+        self.shape, self._buffers = (int(rows), int(samples)), {}
 
     def get(self, name, rows):
-        buf = self._buffers.get(name)
-        if buf is None:
-            buf = self._buffers[name] = np.empty(self.shape)
-        return buf[:rows]
+        if name not in self._buffers:
+            self._buffers[name] = np.empty(self.shape)
+        return self._buffers[name][:rows]
 
 
 _WORKSPACES = threading.local()
 
 
 def _workspace(rows, samples):
-    """This thread's :class:`_Workspace` for chunks of up to ``rows`` designs of ``samples`` samples
-    (kept between calls: a call of one chunk would otherwise fault in its buffers every time)."""
+    """This thread's :class:`_Workspace` for chunks of up to ``rows`` designs of ``samples`` samples."""
     work = getattr(_WORKSPACES, "work", None)
     if work is None or work.shape[1] != samples or work.shape[0] < rows:
         work = _WORKSPACES.work = _Workspace(rows, samples)
     return work
+
 
 #: per inertia model and axis: the inertial basis rows of the eq. 15 power (names of
 #: :func:`_shape_basis_function`'s rows) and their design coefficients as monomials
@@ -258,8 +253,7 @@ def _axis_means(a_in, a_ae, E_in, u, B, N, partials, work, dE_in=None, du=None):
     E = np.vstack([E_in, E_ae])
     p_ae = np.matmul(a_ae, E_ae, out=work.get("p_ae", nb))
     p = np.matmul(np.hstack([a_in, a_ae]), E, out=work.get("p", nb))   # p_in + p_ae in one product
-    if partials:
-        # the masks (as floats, the sums' operands) before the positive parts overwrite p, p_ae in place
+    if partials:                       # the float masks, before the positive parts overwrite p, p_ae
         mf = np.greater(p, 0.0, out=work.get("mask", nb))
         mf_ae = np.greater(p_ae, 0.0, out=work.get("mask_ae", nb))
     values = {"sum": np.maximum(p, 0.0, out=p).sum(axis=1) / N,
@@ -367,8 +361,7 @@ def _mean_axis_power_numpy(P, Mr, cmf, cmp_, samples_per_period, inertia, partia
         groups = [(tuple(float(x) for x in shape_rows[:, 0]), None)]
     else:
         uniq, inv = np.unique(shape_rows.T, axis=0, return_inverse=True)
-        inv = inv.ravel()
-        order = np.argsort(inv, kind="stable")
+        order = np.argsort(inv := inv.ravel(), kind="stable")
         bounds = np.searchsorted(inv[order], np.arange(len(uniq) + 1))
         groups = [(tuple(float(x) for x in uniq[g]), order[bounds[g]:bounds[g + 1]]) for g in range(len(uniq))]
     chunk = max(1, CHUNK_ELEMENTS // N)
