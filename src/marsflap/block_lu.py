@@ -35,8 +35,7 @@ class BlockStructure:
         starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
         local = np.empty(n, dtype=np.intp)
         local[order] = np.arange(n) - np.repeat(starts, sizes)
-        rows = indices
-        cols = np.repeat(np.arange(n), np.diff(indptr))
+        rows, cols = indices, np.repeat(np.arange(n), np.diff(indptr))
         entry_block = labels[rows]
         self.indptr, self.indices = indptr.copy(), indices.copy()
         self.shape = (n, n)
@@ -59,6 +58,7 @@ class BlockStructure:
         ``max_block`` unknowns (or the matrix is not square CSC)."""
         if not isinstance(matrix, csc_matrix) or matrix.shape[0] != matrix.shape[1] or matrix.shape[0] == 0:
             return None
+        # the stored pattern, not the values: an entry that is zero now (csgraph drops it) may not be next time
         pattern = csc_matrix((np.ones(matrix.nnz), matrix.indices, matrix.indptr), shape=matrix.shape)
         _, labels = connected_components(pattern, directed=False)
         if np.bincount(labels).max() > max_block:
