@@ -65,6 +65,39 @@ def test_large_blocks_are_left_to_the_sparse_lu_and_singular_blocks_raise():
         block_lu.factor(M)
 
 
+def test_blocks_that_need_row_exchanges_take_the_inverse_and_the_rest_elimination():
+    """[[0, 1], [1, 0]] has no LU without row exchanges: its group is inverted, the 3x3 group eliminated."""
+    rng = np.random.default_rng(4)
+    swaps = [np.array([[0.0, 1.0], [1.0, 0.0]]) + 1e-14 * rng.normal(size=(2, 2)) for _ in range(4)]
+    dominant = [rng.normal(size=(3, 3)) + 3 * np.eye(3) for _ in range(4)]
+    M = sp.csc_matrix(sp.block_diag(swaps + dominant))
+    lu, _ = block_lu.factor(M)
+    kinds = {size: type(f) for (size, *_), f in zip(lu.structure.groups, lu.factors)}
+    assert kinds == {2: block_lu.BlockInverse, 3: block_lu.StaticPatternLU}
+    b = rng.normal(size=M.shape[0])
+    for trans in "NT":
+        np.testing.assert_allclose((M if trans == "N" else M.T) @ lu.solve(b, trans), b, atol=1e-12)
+
+
+def test_elimination_over_a_sparse_pattern_fills_in_only_where_it_must():
+    """An explicit chain x1 <- x0, x2 <- x1, closed by r(x2) on x0 (the sizing loop's shape): the
+    elimination fills in the closing row only, and solves like a dense solve."""
+    n, rng = 50, np.random.default_rng(5)
+    dense = np.zeros((n, 3, 3))
+    dense[:, [0, 1, 2], [0, 1, 2]] = [0.0, 1.0, 1.0]      # the closing residual has no diagonal entry
+    dense[:, 1, 0], dense[:, 2, 1], dense[:, 0, 2] = rng.normal(size=(3, n)) + 2.0
+    pattern = np.abs(dense).max(axis=0) > 0
+    lu = block_lu.StaticPatternLU.of(np.moveaxis(dense, 0, 2), pattern)
+    assert lu is not None and list(lu.order) == [1, 2, 0]        # the residual without diagonal last
+    assert sum(len(k) for k in lu.lower) + sum(len(j) for j in lu.upper) == 4     # 3 entries + 1 fill
+    B = rng.normal(size=(n, 3, 2))
+    np.testing.assert_allclose(lu.solve(B), np.linalg.solve(dense, B), rtol=1e-10)
+    np.testing.assert_allclose(lu.solve(B, "T"), np.linalg.solve(np.swapaxes(dense, 1, 2), B), rtol=1e-10)
+    singular = dense.copy()
+    singular[0, 0, 2] = 0.0                               # one block's loop does not close: declined
+    assert block_lu.StaticPatternLU.of(np.moveaxis(singular, 0, 2), pattern) is None
+
+
 def _sizing(n, solver=None):
     rng = np.random.default_rng(7)
     prob = build_problem("sizing", n)
@@ -86,6 +119,8 @@ def test_the_sizing_loop_uses_the_block_solver_and_agrees_with_the_sparse_lu():
     assert isinstance(loop.linear_solver, BlockDiagonalDirectSolver)
     assert isinstance(loop.linear_solver.block_structure, block_lu.BlockStructure)
     assert max(g[0] for g in loop.linear_solver.block_structure.groups) < 20     # per design, not the whole
+    lu = loop.linear_solver._lu                   # each design's 9-unknown block eliminated, not inverted
+    assert {size: type(f) for (size, *_), f in zip(lu.structure.groups, lu.factors)}[9] is block_lu.StaticPatternLU
     for name in ("Re", "R", "f", "Phi"):
         np.testing.assert_allclose(block.get_val(name), direct.get_val(name), rtol=1e-12)
     of, wrt = ["R", "f"], ["mass", "aspect_ratio", "reduced_frequency"]

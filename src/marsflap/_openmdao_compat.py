@@ -62,8 +62,9 @@ def solver_system(solver):
 class BlockDiagonalDirectSolver(om.DirectSolver):
     """``om.DirectSolver`` (assembled CSC Jacobian) that factorises a Jacobian made of many small
     independent blocks (a vectorised loop: one block per design) block by block
-    (:mod:`marsflap.block_lu`: the blocks' dense inverses in batches), instead of scipy's sparse LU of
-    the whole matrix; the same solution to round-off (tests/test_block_lu.py).  Anything else (a block
+    (:mod:`marsflap.block_lu`: elimination over the blocks' common pattern, vectorised over the
+    blocks), instead of scipy's sparse LU of the whole matrix; the same solution to round-off
+    (tests/test_block_lu.py).  Anything else (a block
     over :data:`marsflap.block_lu.MAX_BLOCK_SIZE` unknowns, a singular block, no assembled CSC matrix,
     MPI) takes DirectSolver's own path, with its errors.  Declare it with ``assemble_jac=True``.
 

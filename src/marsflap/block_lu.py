@@ -4,11 +4,13 @@ loop of :class:`~marsflap.groups.hover_sizing.LiftBalanceLoop`: 10 unknowns per 
 10^4 designs).
 
 The blocks are the connected components of the matrix's graph (``scipy.sparse.csgraph``); they are
-gathered dense, grouped by size and inverted in batches (``numpy.linalg.inv`` over a stack), and a
-solve is one batched matrix-vector product per size.  This is exact linear algebra (the inverse of a
-block-diagonal matrix is the block-diagonal of the inverses), with the cost of the small dense blocks
-instead of a sparse LU with a fill-reducing ordering of the whole matrix: scipy's SuperLU took
-~0.1 s per factorisation at 10^4 designs, a quarter of a HoverSizing solve (cProfile, 2026-12-21).
+gathered dense and grouped by size.  Each group is factorised at once: by elimination without row
+exchanges over the blocks' common sparsity pattern, each pivot step one numpy operation over all the
+blocks (:class:`StaticPatternLU`), or, where a pivot is too small for that, by the blocks' inverses
+(``numpy.linalg.inv`` over the stack, :class:`BlockInverse`).  This is exact linear algebra (a
+block-diagonal matrix is solved block by block), with the cost of the small blocks instead of a sparse
+LU with a fill-reducing ordering of the whole matrix: scipy's SuperLU took ~0.1 s per factorisation at
+10^4 designs, a quarter of a HoverSizing solve, and the batched inverses 36 ms (cProfile, 2026-12-21).
 
 Plain numpy/scipy, no OpenMDAO: :class:`marsflap._openmdao_compat.BlockDiagonalDirectSolver` hands it
 the assembled matrix.
@@ -71,33 +73,125 @@ class BlockStructure:
                 and np.array_equal(matrix.indptr, self.indptr) and np.array_equal(matrix.indices, self.indices))
 
 
+#: pivots of the elimination without row exchanges below this fraction of their block's largest entry,
+#: or factors above 1/this times it, send the block group to the pivoting inverse instead
+PIVOT_TOLERANCE = 1e-10
+
+
+class StaticPatternLU:
+    """LU factors (no row exchanges) of a stack of blocks that share one sparsity pattern, computed
+    over the pattern's fill only, each step vectorised over the blocks: a few numpy operations per
+    pivot instead of one LAPACK call per block.  The Jacobian of a vectorised explicit chain closed by
+    one residual (the sizing loop) is lower triangular but for the closing row, so its fill is small;
+    ``numpy.linalg.inv`` of 10^4 such 9x9 blocks took 36 ms, a fifth of a HoverSizing solve (cProfile,
+    2026-12-21).
+
+    The unknowns without a diagonal entry (an implicit state whose residual does not read it, such as
+    the sizing's Re) are eliminated last, after the chain they close: their pivot is then the loop's
+    Schur complement.  ``StaticPatternLU.of(dense, pattern)`` returns ``None`` when a pivot is small
+    against its block (:data:`PIVOT_TOLERANCE`) or the factors grow: such a group needs row exchanges."""
+
+    def __init__(self, factors, lower, upper, order):
+        self.factors = factors            # (s, s, nb): L below the diagonal (unit diagonal), U on and above
+        self.lower = lower                # per row i: the columns k < i of L's fill
+        self.upper = upper                # per row i: the columns j > i of U's fill
+        self.order = order                # the elimination order of the block's unknowns (a symmetric permutation)
+
+    @classmethod
+    def of(cls, dense, pattern):
+        """Factors of the blocks ``dense`` (s, s, nb: the blocks last, so that an entry of every block is
+        one contiguous vector) whose entries lie in ``pattern`` (s, s), or ``None``."""
+        size = len(pattern)
+        order = np.argsort(~np.diag(pattern), kind="stable")     # unknowns with a diagonal entry first
+        lu, pattern = dense[order][:, order], pattern[order][:, order]     # (fancy indexing: a copy)
+        fill = pattern | np.eye(size, dtype=bool)
+        for k in range(size):                               # symbolic elimination: where the factors fill in
+            fill[np.ix_(fill[:, k] & (np.arange(size) > k), fill[k] & (np.arange(size) > k))] = True
+        lower = [np.flatnonzero(fill[i, :i]) for i in range(size)]
+        upper = [np.flatnonzero(fill[i, i + 1:]) + i + 1 for i in range(size)]
+        scale = np.abs(lu).max(axis=(0, 1))
+        work = np.empty(lu.shape[2], dtype=lu.dtype)
+        for k in range(size):
+            pivot = lu[k, k]
+            if not np.all(np.abs(pivot) > PIVOT_TOLERANCE * scale):
+                return None
+            for i in np.flatnonzero(fill[k + 1:, k]) + k + 1:
+                lu[i, k] /= pivot
+                for j in upper[k]:
+                    lu[i, j] -= np.multiply(lu[i, k], lu[k, j], out=work)
+        if not np.all(np.abs(lu).max(axis=(0, 1)) < scale / PIVOT_TOLERANCE):
+            return None
+        return cls(lu, lower, upper, order)
+
+    def solve(self, b, trans="N"):
+        """x with A x = b (``'T'``: A^T x = b) for a stack b of shape (nb, s) or (nb, s, m)."""
+        lu, size = self.factors, len(self.lower)
+        x = np.moveaxis(b, 1, 0)[self.order].astype(np.result_type(b, lu))     # (s, nb[, m]), a copy
+        lu = lu[..., None] if b.ndim == 3 else lu          # a factor broadcast over right-hand sides
+        if trans == "N":                                    # L y = b, then U x = y
+            for i in range(size):
+                for k in self.lower[i]:
+                    x[i] -= lu[i, k] * x[k]
+            for i in reversed(range(size)):
+                for j in self.upper[i]:
+                    x[i] -= lu[i, j] * x[j]
+                x[i] /= lu[i, i]
+        else:                                               # U^T y = b, then L^T x = y
+            for i in range(size):
+                x[i] /= lu[i, i]
+                for j in self.upper[i]:
+                    x[j] -= lu[i, j] * x[i]
+            for i in reversed(range(size)):
+                for k in self.lower[i]:
+                    x[k] -= lu[i, k] * x[i]
+        out = np.empty_like(x)
+        out[self.order] = x
+        return np.moveaxis(out, 0, 1)
+
+
+class BlockInverse:
+    """The dense inverses of a stack of blocks (``numpy.linalg.inv``, with row exchanges): the group's
+    factorisation where :class:`StaticPatternLU` declines."""
+
+    def __init__(self, dense):
+        if dense.shape[1] == 1:                 # (an unknown coupled to no other): no LAPACK call per block
+            with np.errstate(divide="ignore", invalid="ignore"):
+                self.inverse = 1.0 / dense
+        else:
+            self.inverse = np.linalg.inv(dense)
+        if not np.all(np.isfinite(self.inverse)):
+            raise np.linalg.LinAlgError("a block of the matrix is singular")
+
+    def solve(self, b, trans="N"):
+        ops = self.inverse if trans == "N" else np.swapaxes(self.inverse, 1, 2)
+        return np.matmul(ops, b[..., None])[..., 0] if b.ndim == 2 else np.matmul(ops, b)
+
+
 class BlockDiagonalLU:
-    """The factorised matrix: the inverses of its blocks.  ``solve(b, trans='N')`` solves A x = b
-    (``'T'``: A^T x = b), the interface of scipy's ``SuperLU`` that OpenMDAO's DirectSolver calls.
+    """The factorised matrix, one factorisation per group of equal-sized blocks: elimination over the
+    blocks' common pattern (:class:`StaticPatternLU`) where its pivots allow, else the blocks' inverses
+    (:class:`BlockInverse`).  ``solve(b, trans='N')`` solves A x = b (``'T'``: A^T x = b), the interface
+    of scipy's ``SuperLU`` that OpenMDAO's DirectSolver calls.
 
     Raises ``numpy.linalg.LinAlgError`` for a singular block (or one whose inverse is not finite)."""
 
     def __init__(self, structure, data):
         self.structure = structure
-        self.inverses = []
+        self.factors = []
         for size, rows, entries, slot, r, c in structure.groups:
-            dense = np.zeros((len(rows), size, size), dtype=data.dtype)
-            dense[slot, r, c] = data[entries]
-            if size == 1:                       # (an unknown coupled to no other): no LAPACK call per block
-                with np.errstate(divide="ignore", invalid="ignore"):
-                    inv = 1.0 / dense
-            else:
-                inv = np.linalg.inv(dense)
-            if not np.all(np.isfinite(inv)):
-                raise np.linalg.LinAlgError("a block of the matrix is singular")
-            self.inverses.append(inv)
+            dense = np.zeros((size, size, len(rows)), dtype=data.dtype)
+            dense[r, c, slot] = data[entries]
+            pattern = np.zeros((size, size), dtype=bool)
+            pattern[r, c] = True
+            factors = StaticPatternLU.of(dense, pattern) if size > 1 else None
+            self.factors.append(factors if factors is not None else BlockInverse(np.moveaxis(dense, 2, 0)))
 
     def solve(self, b, trans="N"):
         b = np.asarray(b)
-        x = np.empty(b.shape, dtype=np.result_type(b, *(inv.dtype for inv in self.inverses)))
-        for (size, rows, *_), inv in zip(self.structure.groups, self.inverses):
-            ops = inv if trans == "N" else np.swapaxes(inv, 1, 2)
-            x[rows] = np.matmul(ops, b[rows][..., None])[..., 0] if b.ndim == 1 else np.matmul(ops, b[rows])
+        x = np.empty(b.shape, dtype=np.result_type(b, *(f.factors if isinstance(f, StaticPatternLU) else f.inverse
+                                                       for f in self.factors)))
+        for (size, rows, *_), factors in zip(self.structure.groups, self.factors):
+            x[rows] = factors.solve(b[rows], trans)
         return x
 
 
