@@ -206,3 +206,24 @@ def test_shape_partials_can_be_left_out():
         assert "kappa" not in d[o] and "kappa" in d2[o]
         for x, val in d[o].items():
             np.testing.assert_array_equal(val, d2[o][x])
+
+
+def test_eq18_power_in_design_chunks_equals_one_pass(monkeypatch):
+    """flapping_power_eq18 over more than EQ18_CHUNK_DESIGNS designs (here 36 in chunks of 5, a scalar
+    kappa going whole to every chunk): the same values and partials as one pass to round-off (the
+    matrix products block differently), complex step included."""
+    from marsflap.physics import power
+    inp = {**_design_inputs(), "kappa": 0.05}
+    one, d_one = power.flapping_power_eq18(**inp, samples_per_period=200)
+    monkeypatch.setattr(power, "EQ18_CHUNK_DESIGNS", 5)
+    chunked, d_chunked = power.flapping_power_eq18(**inp, samples_per_period=200)
+    assert set(chunked) == set(one) and set(d_chunked) == set(d_one)
+    for o in one:
+        np.testing.assert_allclose(chunked[o], one[o], rtol=1e-13)
+        assert set(d_chunked[o]) == set(d_one[o])
+        for x in d_one[o]:
+            ref = np.broadcast_to(d_one[o][x], d_chunked[o][x].shape)     # round-off zeros: atol on the scale
+            np.testing.assert_allclose(d_chunked[o][x], ref, rtol=1e-12, atol=1e-12 * np.max(np.abs(ref)))
+    h = 1e-30
+    cs, _ = power.flapping_power_eq18(**{**inp, "f": inp["f"] + 1j * h}, samples_per_period=200, partials=False)
+    np.testing.assert_allclose(np.imag(cs["P_total"]) / h, d_one["P_total"]["f"], rtol=1e-12)

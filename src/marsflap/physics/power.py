@@ -279,6 +279,37 @@ def _chain_vehicle(wing, d_wing, table, mass):
     return values, partials
 
 
+#: designs per pass of :func:`flapping_power_eq18`: its partials' temporaries, about 7 kB per design
+#: (22 of them per series coefficient), then stay in the cache (32 MB L3) instead of streaming through
+#: memory, which made a design with partials 1.6x dearer at 10^6 designs than at 10^3 (bench/results)
+EQ18_CHUNK_DESIGNS = 4096
+
+
+def _in_design_chunks(function, args, options, chunk):
+    """``function(**args, **options)`` over slices of ``chunk`` designs, written into whole-length
+    values and partials (an input whose first axis is not the designs', e.g. a scalar, goes whole to
+    every slice); ``None`` when there are no more than ``chunk`` designs."""
+    n = max((np.shape(v)[0] for v in args.values() if np.ndim(v) >= 1), default=1)
+    if n <= chunk:
+        return None
+    values, partials = None, None
+    for start in range(0, n, chunk):
+        sl = slice(start, min(n, start + chunk))
+        v, d = function(**{k: x[sl] if np.ndim(x) >= 1 and np.shape(x)[0] == n else x for k, x in args.items()},
+                        **options)
+        if values is None:
+            dtype = np.result_type(*v.values())
+            values = {o: np.empty((n,) + np.shape(x)[1:], dtype=dtype) for o, x in v.items()}
+            partials = None if d is None else {o: {x: np.empty((n,) + np.shape(a)[1:]) for x, a in dd.items()}
+                                               for o, dd in d.items()}
+        for o, x in v.items():
+            values[o][sl] = x
+        for o, dd in (d or {}).items():
+            for x, a in dd.items():
+                partials[o][x][sl] = a
+    return values, partials
+
+
 def flapping_power_eq18(mass, wing_mass_fraction, f, Phi, R, c_root, rho, U_ref, S, c, CM_flap_harmonics,
                         CM_pitch_harmonics, kappa=waveforms.KAPPA_DEFAULT, delta=waveforms.DELTA_DEFAULT,
                         pitch_amplitude=waveforms.PITCH_AMPLITUDE_DEFAULT,
@@ -300,10 +331,17 @@ def flapping_power_eq18(mass, wing_mass_fraction, f, Phi, R, c_root, rho, U_ref,
     (a fixed waveform).
 
     Complex step: the means are real-valued functions, so complex inputs are continued to first order
-    with the exact Jacobian, X(x + i h) = X(x) + i h X'(x), as in :func:`flapping_power`."""
+    with the exact Jacobian, X(x + i h) = X(x) + i h X'(x), as in :func:`flapping_power`.
+
+    More than :data:`EQ18_CHUNK_DESIGNS` designs are taken in chunks of that many (:func:`_in_design_chunks`)."""
     args = dict(mass=mass, wing_mass_fraction=wing_mass_fraction, f=f, Phi=Phi, R=R, c_root=c_root, rho=rho,
                 U_ref=U_ref, S=S, c=c, CM_flap_harmonics=CM_flap_harmonics, CM_pitch_harmonics=CM_pitch_harmonics,
                 kappa=kappa, delta=delta, pitch_amplitude=pitch_amplitude)
+    options = dict(samples_per_period=samples_per_period, inertia=inertia, partials=partials,
+                   shape_partials=shape_partials, error=error)
+    chunked = _in_design_chunks(flapping_power_eq18, args, options, EQ18_CHUNK_DESIGNS)
+    if chunked is not None:
+        return chunked
     if any(np.iscomplexobj(v) and np.any(np.imag(v) != 0) for v in args.values()):
         real = {k: np.real(v) for k, v in args.items()}
         values, d = flapping_power_eq18(**real, samples_per_period=samples_per_period, inertia=inertia,
