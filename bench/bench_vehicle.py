@@ -9,8 +9,8 @@ the machine's load.
    ``map``) on a subset, per design.
 2. Cost per design of the eq. 16-18 power from 10^3 to 10^6 designs (the vehicle's designs tiled),
    values alone (a ``run_model``) and values + partials (a linearisation), each size in its own
-   process so that its peak memory (VmHWM) is its own, the sizes interleaved over ``--rounds`` rounds and
-   the best round kept per size; targets: flat within 1.3x, 10^6 designs under 8 GB.
+   process so that its peak memory (VmHWM) is its own, the sizes interleaved over ``--rounds`` rounds, the
+   median call per size (:func:`scaling`); targets: flat within 1.3x, 10^6 designs under 8 GB.
 3. A mission solve (MissionSizing) of ``--mission-n`` designs, set up and solved once.  The default
    actuator data refuse every mission (issue 20 item 2), so it runs at stated assumptions:
    tip Mach 0.05, 2000 W/kg, 100 N m/kg, eta 1, payload 0.3-3 g, 30-120 s.
@@ -85,14 +85,20 @@ def power_inputs(prob):
 
 def time_power(inp, partials, repeat=3, cpu=False):
     """Best wall time (and, with ``cpu``, best process CPU time) of the eq. 16-18 power over ``repeat``."""
+    runs = time_power_runs(inp, partials, repeat)
+    best = min(w for w, _ in runs)
+    return (best, min(c for _, c in runs)) if cpu else best
+
+
+def time_power_runs(inp, partials, repeat):
+    """(wall, CPU) seconds of each of ``repeat`` calls of the eq. 16-18 power."""
     from marsflap.physics.power import flapping_power_eq18
-    best, best_cpu = float("inf"), float("inf")
+    runs = []
     for _ in range(repeat):
         t0, c0 = time.perf_counter(), time.process_time()
         flapping_power_eq18(**inp, partials=partials, shape_partials=False)
-        best = min(best, time.perf_counter() - t0)
-        best_cpu = min(best_cpu, time.process_time() - c0)
-    return (best, best_cpu) if cpu else best
+        runs.append((time.perf_counter() - t0, time.process_time() - c0))
+    return runs
 
 
 def time_casadi_reference(inp, n_sub):
@@ -118,15 +124,21 @@ def time_casadi_reference(inp, n_sub):
 
 
 def scaling_child(path, n, partials):
-    """One size of part 2 (run in a child process): prints a JSON line."""
+    """One size of part 2 (run in a child process): prints a JSON line with the median and best of its
+    timed calls.  A warm-up call on up to 8192 designs first (imports, the shape rows, the chunk workspaces at
+    their full size), so that one-time costs do not land on the small sizes' few designs."""
+    from marsflap.physics.power import EQ18_CHUNK_DESIGNS
     with np.load(path) as z:
         base = {k: z[k] for k in z.files}
     reps = -(-n // len(base["mass"]))
     inp = {k: np.concatenate([v] * reps)[:n] for k, v in base.items()}
-    time_power({k: v[:4] for k, v in base.items()}, partials, repeat=1)      # imports, cached shape rows
-    t, c = time_power(inp, partials, repeat=5 if n <= 100000 else 1, cpu=True)
-    print(json.dumps({"n": n, "partials": partials, "wall_s": t, "us_per_design": 1e6 * t / n,
-                      "cpu_s": c, "cpu_us_per_design": 1e6 * c / n, "peak_rss_GB": _peak_rss_GB()}))
+    warm = min(n, 2 * EQ18_CHUNK_DESIGNS)
+    time_power_runs({k: v[:warm] for k, v in inp.items()}, partials, 1)
+    runs = time_power_runs(inp, partials, 5 if n <= 100000 else 1)
+    wall, cpu = float(np.median([w for w, _ in runs])), float(np.median([c for _, c in runs]))
+    print(json.dumps({"n": n, "partials": partials, "wall_s": wall, "us_per_design": 1e6 * wall / n,
+                      "cpu_s": cpu, "cpu_us_per_design": 1e6 * cpu / n,
+                      "runs_us_per_design": [1e6 * w / n for w, _ in runs], "peak_rss_GB": _peak_rss_GB()}))
 
 
 def _peak_rss_GB():
@@ -142,10 +154,13 @@ def _peak_rss_GB():
 
 
 def scaling(inp, sizes, rounds):
-    """Part 2: every size in its own child process, the sizes interleaved over ``rounds`` rounds and the best
-    round kept per size, so that a drift of the machine's speed during the run (seen: +-20 % between runs of one
-    size) spreads over all sizes instead of aliasing into the cost per design; every round's time is kept."""
-    best = {}
+    """Part 2: every size in its own child process, the sizes interleaved over ``rounds`` rounds, so that a
+    drift of the machine's speed during the run (seen: up to 1.7x between rounds) spreads over all sizes
+    instead of aliasing into the cost per design.  Per size: the median over the rounds of each round's median
+    call (``us_per_design``, the flatness target's statistic: a best-of would favour the small sizes, which time
+    5 calls per round against the largest's 1) and the best call (``best_us_per_design``); every call's time is
+    kept."""
+    rows = {}
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "inputs.npz"
         np.savez(path, **inp)
@@ -154,22 +169,29 @@ def scaling(inp, sizes, rounds):
                 for n in sizes:
                     r = subprocess.run([sys.executable, __file__, "--child", str(path), str(n), str(int(partials))],
                                        capture_output=True, text=True)
-                    key = (n, partials)
                     if r.returncode != 0:
-                        best.setdefault(key, {"n": n, "partials": partials,
-                                              "error": r.stderr.strip().splitlines()[-1:]})
+                        rows.setdefault((n, partials), []).append({"error": r.stderr.strip().splitlines()[-1:]})
                         continue
                     row = json.loads(r.stdout.strip().splitlines()[-1])
-                    prev = best.get(key)
-                    rounds_us = (prev or {}).get("rounds_us_per_design", []) + [row["us_per_design"]]
-                    if prev is None or "error" in prev or row["wall_s"] < prev["wall_s"]:
-                        best[key] = row
-                    best[key]["rounds_us_per_design"] = rounds_us
-                    best[key]["peak_rss_GB"] = max(row["peak_rss_GB"], (prev or {}).get("peak_rss_GB", 0.0))
+                    rows.setdefault((n, partials), []).append(row)
                     print(f"  round {rnd + 1}/{rounds}: power eq. 16-18, {n} designs, partials={partials}: "
                           f"{row['wall_s']:.3f} s, {row['us_per_design']:.1f} us/design "
                           f"(CPU {row['cpu_us_per_design']:.1f}), peak {row['peak_rss_GB']:.2f} GB", flush=True)
-    return [best[(n, partials)] for partials in (False, True) for n in sizes if (n, partials) in best]
+    out = []
+    for partials in (False, True):
+        for n in sizes:
+            done = [r for r in rows.get((n, partials), []) if "error" not in r]
+            if not done:
+                out.append({"n": n, "partials": partials, "error": rows[(n, partials)][-1]["error"]})
+                continue
+            med = {k: float(np.median([r[k] for r in done])) for k in ("wall_s", "us_per_design", "cpu_s",
+                                                                         "cpu_us_per_design")}
+            out.append({"n": n, "partials": partials, **med,
+                        "best_us_per_design": min(min(r["runs_us_per_design"]) for r in done),
+                        "rounds_us_per_design": [r["us_per_design"] for r in done],
+                        "calls_us_per_design": [r["runs_us_per_design"] for r in done],
+                        "peak_rss_GB": max(r["peak_rss_GB"] for r in done), "rounds_failed": len(rows[(n, partials)]) - len(done)})
+    return out
 
 
 def mission(n, seed=20261220):
@@ -203,7 +225,7 @@ def main(argv=None):
     p.add_argument("--n", type=int, default=10000, help="designs of the sizing / vehicle comparison")
     p.add_argument("--repeat", type=int, default=3, help="further solves of each (best taken)")
     p.add_argument("--sizes", default="1000,10000,100000,1000000", help="designs of the power scaling")
-    p.add_argument("--rounds", type=int, default=3, help="rounds over the power-scaling sizes (best kept per size)")
+    p.add_argument("--rounds", type=int, default=3, help="rounds over the power-scaling sizes (median kept per size)")
     p.add_argument("--casadi-n", type=int, default=300, help="designs of the casadi reference timing")
     p.add_argument("--mission-n", type=int, default=1000, help="designs of the mission solve (0: skip)")
     p.add_argument("--load-note", default="", help="what else ran on the machine")
@@ -259,7 +281,9 @@ def main(argv=None):
                    "power_cost_per_design_max_over_min_values": flat(False),
                    "power_cost_per_design_max_over_min_partials": flat(True),
                    "power_cpu_per_design_max_over_min_values": flat(False, "cpu_us_per_design"),
-                   "power_cpu_per_design_max_over_min_partials": flat(True, "cpu_us_per_design")},
+                   "power_cpu_per_design_max_over_min_partials": flat(True, "cpu_us_per_design"),
+                   "power_best_call_per_design_max_over_min_values": flat(False, "best_us_per_design"),
+                   "power_best_call_per_design_max_over_min_partials": flat(True, "best_us_per_design")},
         "targets": {"vehicle_within_3x_sizing": bool(veh["run_model_s"] / siz_best <= 3.0),
                     "power_cost_per_design_flat_within_1.3x": bool(max(flat(False), flat(True)) <= 1.3),
                     "power_cpu_per_design_flat_within_1.3x": bool(max(flat(False, "cpu_us_per_design"),

@@ -51,9 +51,9 @@ def vehicle_lines(v):
         f"{r['casadi_over_numpy_power_with_partials']:.0f}x; the two agree to {pw['max_rel_diff_numpy_vs_casadi']:.1e}.",
         "",
         "Cost per design of the eq. 16-18 power, each size in its own process (peak = its maximum resident set), "
-        f"the sizes interleaved over {v.get('power_scaling_rounds', 1)} round(s) and the best round kept per size "
-        "(every round's cost per design is in vehicle.json: the machine's speed drifts during a run, up to 1.7x "
-        "between rounds on 2026-12-21, and interleaving spreads that drift over all sizes):",
+        f"the sizes interleaved over {v.get('power_scaling_rounds', 1)} round(s), per size the median over the rounds "
+        "of each round's median call (every call's cost per design is in vehicle.json: the machine's speed drifts "
+        "during a run, up to 1.7x between rounds on 2026-12-21, and interleaving spreads that drift over all sizes):",
         "",
         "| designs | values | per design | peak | values + partials | per design | peak |",
         "|---|---|---|---|---|---|---|",
@@ -71,7 +71,10 @@ def vehicle_lines(v):
         "",
         f"Cost per design, largest over smallest: {r['power_cost_per_design_max_over_min_values']:.2f}x (values), "
         f"{r['power_cost_per_design_max_over_min_partials']:.2f}x (with partials); target flat within 1.3x: "
-        f"{met(t['power_cost_per_design_flat_within_1.3x'])}; "
+        f"{met(t['power_cost_per_design_flat_within_1.3x'])}"
+        + (f" (best calls: {r['power_best_call_per_design_max_over_min_values']:.2f}x, "
+           f"{r['power_best_call_per_design_max_over_min_partials']:.2f}x)"
+           if "power_best_call_per_design_max_over_min_values" in r else "") + "; "
         + ", ".join(f"{k.replace('_', ' ')}: {met(t[k])}" for k in big) + ".",
         "",
     ]

@@ -3,6 +3,9 @@ No timing is asserted (benchmarks are not timed tests); the solvers must agree."
 
 import json
 
+import numpy as np
+import pytest
+
 from script_loader import load_script
 
 from marsflap.physics.power import POWER_MODEL_DEFAULT
@@ -59,4 +62,9 @@ def test_bench_vehicle_quick(tmp_path):
     assert {(row["n"], row["partials"]) for row in r["power_scaling"]} == {(200, False), (400, False), (200, True),
                                                                           (400, True)}
     assert all(row["peak_rss_GB"] > 0 for row in r["power_scaling"])
+    for row in r["power_scaling"]:         # per size: the median over the 2 rounds of each round's median call
+        assert len(row["rounds_us_per_design"]) == 2 and len(row["calls_us_per_design"]) == 2
+        assert row["us_per_design"] == pytest.approx(float(np.median(row["rounds_us_per_design"])))
+        assert row["best_us_per_design"] == min(min(calls) for calls in row["calls_us_per_design"])
+        assert row["best_us_per_design"] <= row["us_per_design"]
     assert r["mission"]["designs"] == 4 and "load_average_1min_start" in r["load"]
