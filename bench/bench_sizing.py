@@ -180,7 +180,7 @@ def main(argv=None):
     p.add_argument("--n", type=int, default=10000, help="number of designs")
     p.add_argument("--loop-n", type=int, default=None, help="designs in the brentq loop (default all)")
     p.add_argument("--out", default=str(HERE / "results"))
-    p.add_argument("--repeat", type=int, default=5, help="repetitions of the vectorised solves (best taken)")
+    p.add_argument("--repeat", type=int, default=9, help="repetitions of the vectorised solves (best taken)")
     p.add_argument("--quick", action="store_true", help="200 designs (tests)")
     a = p.parse_args(argv)
     if a.quick:
@@ -241,13 +241,22 @@ def main(argv=None):
                      "newton_iterations": int(om_iters), "profile": profile},
         "ratios": {"loop_over_numpy_newton": t_loop_all / t_np, "loop_over_openmdao": t_loop_all / t_om,
                    "openmdao_over_numpy_newton": t_om / t_np,
+                   # each further solve over the bare Newton run just before it (the pair shares the load)
+                   "openmdao_over_numpy_newton_paired": [o / b for o, b in zip(t_oms, t_nps)],
+                   "openmdao_over_numpy_newton_paired_median": float(np.median([o / b for o, b in zip(t_oms, t_nps)])),
                    "loop_over_openmdao_first_run": t_loop_all / t_first,
                    "openmdao_first_run_over_numpy_newton": t_first / t_np},
         "cpu_s": {"brentq_loop_for_all": c_loop * a.n / nl, "numpy_newton": c_np, "openmdao": c_om},
         "cpu_ratios": {"loop_over_numpy_newton": c_loop * a.n / nl / c_np, "loop_over_openmdao": c_loop * a.n / nl / c_om,
-                       "openmdao_over_numpy_newton": c_om / c_np},
+                       "openmdao_over_numpy_newton": c_om / c_np,
+                       "openmdao_over_numpy_newton_paired_median": float(np.median([o / b for o, b in zip(c_oms, c_nps)]))},
         "targets": {"vectorised_at_least_30x_faster_than_loop": bool(t_loop_all / t_om >= 30.0),
                     "openmdao_within_2x_of_numpy_newton": bool(t_om / t_np <= 2.0),
+                    # issue 12's targets: on the best times and on the median of the paired runs
+                    "vectorised_at_least_40x_faster_than_loop": bool(t_loop_all / t_om >= 40.0),
+                    "openmdao_within_1.2x_of_numpy_newton": bool(t_om / t_np <= 1.2),
+                    "openmdao_within_1.2x_of_numpy_newton_paired_median":
+                        bool(np.median([o / b for o, b in zip(t_oms, t_nps)]) <= 1.2),
                     "newton_iterations_at_most_6": bool(iters.max() <= 6)},
         "agreement": {"max_rel_diff_Re_loop_vs_newton": diff_loop, "max_rel_diff_Re_openmdao_vs_newton": diff_om},
         "context": context,
@@ -258,7 +267,11 @@ def main(argv=None):
           f"{'' if nl == a.n else f', {nl} timed'}), numpy Newton {t_np:.3f} s, OpenMDAO run_model {t_om:.3f} s "
           f"(setup {t_setup:.2f} s, first run {t_first:.3f} s)")
     print(f"ratios: loop/numpy {t_loop_all / t_np:.1f}x, loop/OpenMDAO {t_loop_all / t_om:.1f}x, "
-          f"OpenMDAO/numpy {t_om / t_np:.2f}x; Newton iterations per design {hist} (OpenMDAO: {om_iters})")
+          f"OpenMDAO/numpy {t_om / t_np:.2f}x (paired runs: median "
+          f"{res['ratios']['openmdao_over_numpy_newton_paired_median']:.2f}x, "
+          f"{min(res['ratios']['openmdao_over_numpy_newton_paired']):.2f}-"
+          f"{max(res['ratios']['openmdao_over_numpy_newton_paired']):.2f}x); Newton iterations per design {hist} "
+          f"(OpenMDAO: {om_iters})")
     cr = res["cpu_ratios"]
     print(f"CPU-time ratios: loop/numpy {cr['loop_over_numpy_newton']:.1f}x, loop/OpenMDAO {cr['loop_over_openmdao']:.1f}x, "
           f"OpenMDAO/numpy {cr['openmdao_over_numpy_newton']:.2f}x")

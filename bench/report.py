@@ -145,7 +145,12 @@ def main():
         f"({s['cpu_ratios']['openmdao_over_numpy_newton']:.2f}x).  Issue 12's tighter targets: >= 40x faster "
         f"than the loop {'met' if r['loop_over_openmdao'] >= 40 else 'missed'} ({r['loop_over_openmdao']:.1f}x), "
         f"within 1.2x of the bare Newton {'met' if r['openmdao_over_numpy_newton'] <= 1.2 else 'missed'} "
-        f"({r['openmdao_over_numpy_newton']:.2f}x).  Re agrees to "
+        f"({r['openmdao_over_numpy_newton']:.2f}x"
+        + (f"; each further solve over the bare Newton run just before it: median "
+           f"{r['openmdao_over_numpy_newton_paired_median']:.2f}x, {min(r['openmdao_over_numpy_newton_paired']):.2f}-"
+           f"{max(r['openmdao_over_numpy_newton_paired']):.2f}x; CPU times, paired median "
+           f"{s['cpu_ratios']['openmdao_over_numpy_newton_paired_median']:.2f}x"
+           if "openmdao_over_numpy_newton_paired" in r else "") + ").  Re agrees to "
         f"{max(s['agreement'].values()):.1e} between the three.",
         "",
         f"Where the time goes (cProfile of one further OpenMDAO solve, its own time per function; the profiler's "
