@@ -162,7 +162,7 @@ def main():
         f"bare Newton; the Newton starts from the explicit Re guess refined by two fixed-point steps with one "
         f"ensemble member (`physics.wing.refine_reynolds_guess`; 5 -> 3 iterations), and the bare Newton uses the "
         f"same guess.  So the OpenMDAO / bare-Newton ratio is set by the linear algebra and the bookkeeping over the "
-        f"loop's 10 unknowns per design against the bare Newton's one.  The loop's cost is ~15-20 single-row "
+        f"loop's unknowns per design (Re, <CL> and its spread; before 2026-12-21 also the wing geometry and the lift, 9 in all) against the bare Newton's one.  The loop's cost is ~15-20 single-row "
         f"ensemble evaluations per design, mostly Python call overhead.",
         "",
         "## Newton iterations from the default guess",

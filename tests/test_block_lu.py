@@ -119,8 +119,8 @@ def test_the_sizing_loop_uses_the_block_solver_and_agrees_with_the_sparse_lu():
     assert isinstance(loop.linear_solver, BlockDiagonalDirectSolver)
     assert isinstance(loop.linear_solver.block_structure, block_lu.BlockStructure)
     assert max(g[0] for g in loop.linear_solver.block_structure.groups) < 20     # per design, not the whole
-    lu = loop.linear_solver._lu                   # each design's 9-unknown block eliminated, not inverted
-    assert {size: type(f) for (size, *_), f in zip(lu.structure.groups, lu.factors)}[9] is block_lu.StaticPatternLU
+    lu = loop.linear_solver._lu                   # each design's block (Re, CL, CL_std) eliminated, not inverted
+    assert {size: type(f) for (size, *_), f in zip(lu.structure.groups, lu.factors)}[3] is block_lu.StaticPatternLU
     for name in ("Re", "R", "f", "Phi"):
         np.testing.assert_allclose(block.get_val(name), direct.get_val(name), rtol=1e-12)
     of, wrt = ["R", "f"], ["mass", "aspect_ratio", "reduced_frequency"]

@@ -127,9 +127,11 @@ def test_n2_page_renders_the_vehicle_and_its_newton_loop(n2_page, tmp_path):
         assert el is not None, f"system {path} is not drawn in the N2 model tree"
         cls, label, visible = el
         assert "model_tree_grp" in cls and label == path.rsplit(".", 1)[-1] and visible, (path, el)
-    # the Newton loop's members are drawn (ids are the dotted paths with '_')
+    # the Newton loop's members are drawn (ids are the dotted paths with '_'): the <CL> surrogate and the
+    # balance; the wing geometry and the lift follow the loop, in the sizing group
     loop_members = {p.rsplit(".", 1)[-1] for p in systems if p.startswith(NEWTON_GROUP + ".")}
-    assert loop_members == {"geometry", "lift_coefficient", "lift", "balance"}
+    assert loop_members == {"lift_coefficient", "balance"}
+    assert {"vehicle.sizing.geometry", "vehicle.sizing.lift"} <= set(systems)
     # the default (linear) solver view: the loop's DirectSolver; the other groups run once
     assert _svg_group(solver_tree, NEWTON_GROUP)[:2] == ("solver_ln_direct solver_group subsystem", "LN: Direct")
     assert _svg_group(solver_tree, "vehicle.sizing")[1] == "LN: RUNONCE"

@@ -1,7 +1,7 @@
 """Direct solution of a sparse matrix whose graph splits into many small independent blocks: the
 assembled Jacobian of a vectorised Newton loop, one block of a few unknowns per design (the sizing
-loop of :class:`~marsflap.groups.hover_sizing.LiftBalanceLoop`: 10 unknowns per design, 10^5 unknowns at
-10^4 designs).
+loop of :class:`~marsflap.groups.hover_sizing.LiftBalanceLoop`: 4 unknowns per design, 4 x 10^4 unknowns
+at 10^4 designs).
 
 The blocks are the connected components of the matrix's graph (``scipy.sparse.csgraph``); they are
 gathered dense and grouped by size.  Each group is factorised at once: by elimination without row
@@ -10,7 +10,8 @@ blocks (:class:`StaticPatternLU`), or, where a pivot is too small for that, by t
 (``numpy.linalg.inv`` over the stack, :class:`BlockInverse`).  This is exact linear algebra (a
 block-diagonal matrix is solved block by block), with the cost of the small blocks instead of a sparse
 LU with a fill-reducing ordering of the whole matrix: scipy's SuperLU took ~0.1 s per factorisation at
-10^4 designs, a quarter of a HoverSizing solve, and the batched inverses 36 ms (cProfile, 2026-12-21).
+10^4 designs, a quarter of a HoverSizing solve, and the batched inverses 36 ms (cProfile, 2026-12-21,
+9-unknown blocks).
 
 Plain numpy/scipy, no OpenMDAO: :class:`marsflap._openmdao_compat.BlockDiagonalDirectSolver` hands it
 the assembled matrix.
@@ -82,9 +83,9 @@ class StaticPatternLU:
     """LU factors (no row exchanges) of a stack of blocks that share one sparsity pattern, computed
     over the pattern's fill only, each step vectorised over the blocks: a few numpy operations per
     pivot instead of one LAPACK call per block.  The Jacobian of a vectorised explicit chain closed by
-    one residual (the sizing loop) is lower triangular but for the closing row, so its fill is small;
-    ``numpy.linalg.inv`` of 10^4 such 9x9 blocks took 36 ms, a fifth of a HoverSizing solve (cProfile,
-    2026-12-21).
+    one residual (a loop such as the sizing's) is lower triangular but for the closing row, so its fill is
+    small; ``numpy.linalg.inv`` of 10^4 such 9x9 blocks took 36 ms, a fifth of a HoverSizing solve (cProfile,
+    2026-12-21, when the sizing loop still held the wing geometry and the lift).
 
     The unknowns without a diagonal entry (an implicit state whose residual does not read it, such as
     the sizing's Re) are eliminated last, after the chain they close: their pivot is then the loop's

@@ -2,7 +2,7 @@
 ``python -m marsflap.n2``.
 
 The page shows the data flow of HoverVehicle (atmosphere -> tip speed -> the Newton-solved
-``lift_balance`` loop -> kinematics -> domain check -> power coefficients -> power -> endurance) with
+``lift_balance`` loop (<CL> and the balance) -> wing geometry -> lift -> kinematics -> domain check -> power coefficients -> power -> endurance) with
 the solvers of each group (the loop's ``NL: Newton``, a SizingNewtonSolver, and ``LN: Direct``).
 """
 

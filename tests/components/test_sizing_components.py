@@ -104,18 +104,22 @@ def test_surrogate_rejects_nan_input():
 
 
 def test_lift_weight_balance_partials_and_guess():
-    prob = check_component(LiftWeightBalance(num_nodes=N), {"lift": np.array([0.001, 0.02, 2.0]),
-                                                            "mass": np.array([0.001, 0.01, 1.0]), "g": 3.7})
-    # the guess is the explicit relation with <CL> = 1 (inputs at their defaults otherwise)
-    from marsflap.physics.wing import explicit_reynolds
+    """Eq. 1 with the wing area of eq. 10-11 and the lift of eq. 12 at the state Re, its partials (complex
+    step, Re and CL_factor included), and the explicit guess."""
+    from marsflap.physics.wing import explicit_reynolds, wing_geometry, wing_lift
+    mass, CL, f = np.array([0.001, 0.01, 1.0]), np.array([0.9, 1.1, 1.4]), np.array([1.0, 0.9, 1.1])
+    prob = check_component(LiftWeightBalance(num_nodes=N), {"CL": CL, "CL_factor": f, "mass": mass, "g": 3.7})
     comp = prob.model.comp
+    # the guess is the explicit relation with <CL> = 1 (inputs at their defaults otherwise)
     comp.guess_nonlinear(comp._inputs, comp._outputs, comp._residuals)
-    np.testing.assert_allclose(prob.get_val("Re"), explicit_reynolds(np.array([0.001, 0.01, 1.0]), 3.7, 0.0174,
-                                                                     1.5e-5, 12.0, 4.0, 1.0))
-    # residual 2L/(mg) - 1
+    Re = explicit_reynolds(mass, 3.7, 0.0174, 1.5e-5, 12.0, 4.0, 1.0)
+    np.testing.assert_allclose(prob.get_val("Re"), Re)
+    # residual 2L/(mg) - 1, the lift of one wing from the wing that Re sizes (eq. 10-12)
     prob.model.run_apply_nonlinear()
-    np.testing.assert_allclose(prob.model.comp._residuals["Re"], 2 * np.array([0.001, 0.02, 2.0]) /
-                               (np.array([0.001, 0.01, 1.0]) * 3.7) - 1)
+    S = wing_geometry(Re, 1.5e-5, 0.0174, 12.0, 4.0)["S"]
+    np.testing.assert_allclose(comp._residuals["Re"], 2 * wing_lift(0.0174, 12.0, S, CL * f) / (mass * 3.7) - 1)
+    # the guess assumed <CL> = 1 at f_CL = 1: the residual is the relative difference of <CL> f_CL from 1
+    np.testing.assert_allclose(comp._residuals["Re"], CL * f - 1.0, rtol=1e-12)
 
 
 @pytest.mark.parametrize("mass", [0.0, -0.01, np.inf])

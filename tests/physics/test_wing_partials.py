@@ -36,9 +36,13 @@ def test_wing_lift_partials():
 
 
 def test_lift_weight_residual_partials():
-    vals = check_physics_partials(wing.lift_weight_residual_partials,
-                                  {"lift": _u(0.01, 1), "mass": _u(0.005, 0.5), "g": _u(3, 10)}, n_wings=2)
+    inputs = {"Re": _u(100, 1e4), "CL": _u(0.5, 2.0), "mass": _u(0.005, 0.5), "g": _u(3, 10), "rho": _u(0.01, 1.2),
+              "mu": _u(1e-5, 2e-5), "U_ref": _u(5, 40), "aspect_ratio": _u(2, 6), "CL_factor": _u(0.8, 1.2)}
+    vals = check_physics_partials(wing.lift_weight_residual_partials, inputs, n_wings=2)
     assert vals["lift_balance"].shape == (N,)
+    S = wing.wing_geometry(inputs["Re"], inputs["mu"], inputs["rho"], inputs["U_ref"], inputs["aspect_ratio"])["S"]
+    lift = wing.wing_lift(inputs["rho"], inputs["U_ref"], S, inputs["CL"] * inputs["CL_factor"])
+    np.testing.assert_allclose(vals["lift_balance"], 2 * lift / (inputs["mass"] * inputs["g"]) - 1, rtol=1e-14)
 
 
 @pytest.mark.parametrize("convention", ["paper", "consistent"])

@@ -6,10 +6,17 @@ import openmdao.api as om
 from ..physics.validation import check_range
 from ..physics.wing import explicit_reynolds, lift_weight_residual_partials
 from ..variables import add_input, add_output, check_entering
+from .wing_lift import add_cl_factor_input
 
 
 class LiftWeightBalance(om.ImplicitComponent):
-    """State Re with residual 2<L>/(m g) - 1 = 0 (eq. 1; the paper iterates Re until |2<L> - W|/W < 0.01 %).
+    """State Re with residual 2<L>/(m g) - 1 = 0 (eq. 1; the paper iterates Re until |2<L> - W|/W < 0.01 %),
+    the lift of one wing at this Re from eq. 10-12, <L> = rho U_ref^2 S(Re) <CL> f_CL / 2
+    (:func:`marsflap.physics.wing.lift_weight_residual_partials`; f_CL = ``CL_factor``).
+
+    The wing area is computed here from Re rather than read from WingGeometry, so that the sizing's
+    Newton loop holds only this component and the <CL> surrogate (3 unknowns per design, not 9):
+    WingGeometry and WingLift run once after it, on the converged Re, with the same plain functions.
 
     The residual is normalised by the weight so that one tolerance serves every mass from 1 g to
     1 kg.  ``guess_nonlinear`` starts Re from the explicit relation of eq. 1 with eq. 10-11 and a
@@ -17,7 +24,7 @@ class LiftWeightBalance(om.ImplicitComponent):
 
     The mass enters the sizing here: its range (the variable table) is checked here, once
     (:func:`marsflap.variables.check_entering`); so is the aspect ratio's when no earlier component
-    of the model reads it (used alone; in HoverSizing WingGeometry checks it).
+    of the model reads it (used alone; in HoverSizing the <CL> surrogate, before it in the loop, checks it).
     """
 
     #: table inputs whose range this component checks where the value enters the model
@@ -31,10 +38,10 @@ class LiftWeightBalance(om.ImplicitComponent):
 
     def setup(self):
         n = self.options["num_nodes"]
-        add_input(self, "lift", n, 0.02)
+        add_input(self, "CL", n, 1.0)
+        add_cl_factor_input(self, n)
         add_input(self, "mass", n)
         add_input(self, "g", n, 3.7)
-        # rho, mu, U_ref and aspect_ratio only for the initial guess
         add_input(self, "rho", n, 0.0174)
         add_input(self, "mu", n, 1.5e-5)
         add_input(self, "U_ref", n, 12.0)
@@ -43,16 +50,18 @@ class LiftWeightBalance(om.ImplicitComponent):
 
     def setup_partials(self):
         ar = np.arange(self.options["num_nodes"])
-        self.declare_partials("Re", ["lift", "mass", "g"], rows=ar, cols=ar)
+        self.declare_partials("Re", ["Re", "CL", "CL_factor", "mass", "g", "rho", "mu", "U_ref", "aspect_ratio"],
+                              rows=ar, cols=ar)
 
     def _check(self, inputs):
         # the design inputs first (named, with their allowed range), before the Re guess divides by them
         check_entering(self, inputs)
         check_range("g", inputs["g"], 0.0, None, low_inclusive=False, error=om.AnalysisError, units="m/s**2")
+        check_range("CL_factor", inputs["CL_factor"], 0.0, None, low_inclusive=False, error=om.AnalysisError)
 
     def apply_nonlinear(self, inputs, outputs, residuals):
         self._check(inputs)
-        residuals["Re"] = self._evaluate(inputs)[0]["lift_balance"]
+        residuals["Re"] = self._evaluate(inputs, outputs)[0]["lift_balance"]
 
     def guess_nonlinear(self, inputs, outputs, residuals):
         self._check(inputs)
@@ -63,10 +72,12 @@ class LiftWeightBalance(om.ImplicitComponent):
             outputs["Re"] = explicit_reynolds(inputs["mass"] * 2.0 / nw, inputs["g"], inputs["rho"], inputs["mu"],
                                               inputs["U_ref"], inputs["aspect_ratio"], self.options["cl_guess"])
 
-    def _evaluate(self, inputs):
+    def _evaluate(self, inputs, outputs):
         """Residual of eq. 1 and its partials (:func:`marsflap.physics.wing.lift_weight_residual_partials`)."""
-        return lift_weight_residual_partials(inputs["lift"], inputs["mass"], inputs["g"], self.options["n_wings"])
+        return lift_weight_residual_partials(outputs["Re"], inputs["CL"], inputs["mass"], inputs["g"], inputs["rho"],
+                                             inputs["mu"], inputs["U_ref"], inputs["aspect_ratio"],
+                                             inputs["CL_factor"], self.options["n_wings"])
 
     def linearize(self, inputs, outputs, partials):
-        for key, val in self._evaluate(inputs)[1]["lift_balance"].items():
+        for key, val in self._evaluate(inputs, outputs)[1]["lift_balance"].items():
             partials["Re", key] = val

@@ -8,12 +8,20 @@ from ..physics.wing import wing_lift_partials
 from ..variables import add_input, add_output
 
 
+def add_cl_factor_input(comp, n):
+    """The input ``CL_factor`` f_CL of the components that take <CL> into the lift (WingLift, and the
+    LiftWeightBalance that drives Re with it)."""
+    comp.add_input("CL_factor", val=np.ones(n), units=None,
+                   desc="multiplicative error factor on <CL> in the lift (1: the surrogate's <CL>; an error "
+                        "band or 1/lift margin otherwise, see marsflap.explore.uncertainty)")
+
+
 class WingLift(om.ExplicitComponent):
     """Eq. 12: <L> = rho U_ref^2 S <CL> f_CL / 2 for one wing (the vehicle has two, eq. 1).
 
-    ``CL_factor`` f_CL (default 1: eq. 12 as printed) multiplies the surrogate's <CL> where it enters
-    the lift balance, so that the Newton-solved Re, and with it c, R, f and Phi, follow an error of
-    <CL>: :mod:`marsflap.explore.uncertainty` differentiates the sized design with respect to it (the
+    ``CL_factor`` f_CL (default 1: eq. 12 as printed) multiplies the surrogate's <CL> here and in the lift
+    balance (:class:`~marsflap.components.lift_weight_balance.LiftWeightBalance`, which drives Re with the
+    same eq. 12), so that the Newton-solved Re, and with it c, R, f and Phi, follow an error of <CL>: :mod:`marsflap.explore.uncertainty` differentiates the sized design with respect to it (the
     data's stated accuracy and the ensemble spread, propagated), and a lift margin M sizes with
     f_CL = 1/M (the lift at the surrogate's <CL> is then M times the weight)."""
 
@@ -26,9 +34,7 @@ class WingLift(om.ExplicitComponent):
         add_input(self, "U_ref", n, 12.0)
         add_input(self, "S", n, 0.01)
         add_input(self, "CL", n, 1.0)
-        self.add_input("CL_factor", val=np.ones(n), units=None,
-                       desc="multiplicative error factor on <CL> in the lift (1: the surrogate's <CL>; an error "
-                            "band or 1/lift margin otherwise, see marsflap.explore.uncertainty)")
+        add_cl_factor_input(self, n)
         add_output(self, "lift", n, 0.02)
 
     def setup_partials(self):

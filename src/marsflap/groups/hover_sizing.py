@@ -2,13 +2,18 @@
 
 Data flow (vectorised over ``num_nodes`` designs)::
 
-    Atmosphere -> TipSpeed (eq. 8-9) -> [ WingGeometry (eq. 10-11) -> MeanLiftCoefficient (eq. 6)
-    -> WingLift (eq. 12) -> LiftWeightBalance (eq. 1, state Re) ]_Newton -> Kinematics (eq. 13-14)
-    -> SurrogateDomainCheck
+    Atmosphere -> TipSpeed (eq. 8-9) -> [ MeanLiftCoefficient (eq. 6) -> LiftWeightBalance (eq. 1 with
+    eq. 10-12, state Re) ]_Newton -> WingGeometry (eq. 10-11) -> WingLift (eq. 12) -> Kinematics
+    (eq. 13-14) -> SurrogateDomainCheck
 
 The bracketed loop is solved by OpenMDAO's NewtonSolver, which replaces the paper's Re iteration
 and root finder; its tolerance (1e-10 on the weight-normalised residual) is far tighter than the
-paper's 0.01 %.
+paper's 0.01 %.  The loop holds only what Re feeds back into: <CL> and the balance, which computes the
+wing area from Re itself (3 unknowns per design); the wing size and the lift are computed once after
+it, on the converged Re.  With the wing geometry and the lift inside the loop (9 unknowns per design)
+the solve cost 1.34x the bare numpy Newton on the same networks, against 1.13x for this loop (10^4
+designs, further solves interleaved in one process on the loaded machine, 2026-12-21; the idle benchmark
+is bench/results/sizing.json).
 """
 
 import re
@@ -156,7 +161,8 @@ def set_kinematic_defaults(group, n):
 
 
 class LiftBalanceLoop(om.Group):
-    """The Newton-solved part of the sizing: Re -> wing size -> <CL> -> lift -> balance residual."""
+    """The Newton-solved part of the sizing: Re -> <CL> -> balance residual (eq. 1 with the wing of
+    eq. 10-12 at this Re)."""
 
     def initialize(self):
         self.options.declare("num_nodes", default=1, types=int, lower=1)
@@ -174,14 +180,12 @@ class LiftBalanceLoop(om.Group):
     def setup(self):
         hide_expected_atomic_warning(self.pathname)
         n = self.options["num_nodes"]
-        self.add_subsystem("geometry", WingGeometry(num_nodes=n), promotes=["*"])
         self.add_subsystem("lift_coefficient",
                            MeanLiftCoefficient(num_nodes=n, surrogate=self.options["surrogate"],
                                                domain_check="ignore", k_convention=self.options["k_convention"],
                                                **kinematics_options(self.options)),
                            promotes_inputs=["aspect_ratio", "reduced_frequency", "Re"] + kinematic_promotes(self.options),
                            promotes_outputs=["CL", "CL_std"])
-        self.add_subsystem("lift", WingLift(num_nodes=n), promotes=["*"])
         self.add_subsystem("balance", LiftWeightBalance(num_nodes=n, cl_guess=self.options["cl_guess"]),
                            promotes=["*"])
 
@@ -198,8 +202,8 @@ class LiftBalanceLoop(om.Group):
         newton.options["err_on_non_converge"] = True
         # bounds on Re (lower=1e-3 on the state) keep it positive through every step
         newton.linesearch = om.BoundsEnforceLS(bound_enforcement="scalar", iprint=-1)
-        # the assembled Jacobian is block-diagonal over designs (10 unknowns each): its blocks inverted
-        # in batches, ~10x cheaper than a sparse LU of the whole matrix at 10^4 designs
+        # the assembled Jacobian is block-diagonal over designs (3 unknowns each: Re, CL, CL_std), factorised
+        # block by block over all designs at once, ~10x cheaper than a sparse LU of the whole matrix at 10^4
         self.linear_solver = BlockDiagonalDirectSolver(assemble_jac=True)
         self.options["assembled_jac_type"] = "csc"
 
@@ -256,6 +260,8 @@ class HoverSizing(om.Group):
                                            k_convention=self.options["k_convention"],
                                            **kinematics_options(self.options)),
                            promotes=["*"])
+        self.add_subsystem("geometry", WingGeometry(num_nodes=n), promotes=["*"])
+        self.add_subsystem("lift", WingLift(num_nodes=n), promotes=["*"])
         self.add_subsystem("kinematics", Kinematics(num_nodes=n, k_convention=self.options["k_convention"]),
                            promotes=["*"])
         self.add_subsystem("domain_check",

@@ -126,14 +126,23 @@ def wing_lift_partials(rho, U_ref, S, CL):
                       "S": 0.5 * rho * U_ref ** 2 * CL, "CL": 0.5 * rho * U_ref ** 2 * S}})
 
 
-def lift_weight_residual_partials(lift, mass, g, n_wings=2):
+def lift_weight_residual_partials(Re, CL, mass, g, rho, mu, U_ref, aspect_ratio, CL_factor=1.0, n_wings=2):
     """Eq. 1 as a residual normalised by the weight, n_wings <L>/(m g) - 1 (zero when lift balances
-    weight), with its partials with respect to lift, mass and g.  Returns
-    ``({"lift_balance": r}, {"lift_balance": {...}})``."""
-    r = n_wings * lift / (mass * g) - 1.0
-    return ({"lift_balance": r},
-            {"lift_balance": {"lift": n_wings / (mass * g), "mass": -n_wings * lift / (mass ** 2 * g),
-                              "g": -n_wings * lift / (mass * g ** 2)}})
+    weight), with the lift of one wing from eq. 10-12 at this Re: <L> = rho U_ref^2 S(Re) <CL> f_CL / 2
+    (:func:`wing_geometry_partials`, :func:`wing_lift_partials`; f_CL = ``CL_factor``, the lift margin's
+    factor), and the partials by the chain rule with respect to Re, CL, CL_factor, mass, g, rho, mu,
+    U_ref and aspect_ratio.  Returns ``({"lift_balance": r}, {"lift_balance": {...}})``."""
+    geo, dgeo = wing_geometry_partials(Re, mu, rho, U_ref, aspect_ratio)
+    lift, dlift = wing_lift_partials(rho, U_ref, geo["S"], CL * CL_factor)
+    scale = n_wings / (mass * g)
+    r = scale * lift["lift"] - 1.0
+    dL, dS = dlift["lift"], dgeo["S"]
+    d = {"Re": scale * dL["S"] * dS["Re"], "mu": scale * dL["S"] * dS["mu"],
+         "rho": scale * (dL["rho"] + dL["S"] * dS["rho"]), "U_ref": scale * (dL["U_ref"] + dL["S"] * dS["U_ref"]),
+         "aspect_ratio": scale * dL["S"] * dS["aspect_ratio"],
+         "CL": scale * dL["CL"] * CL_factor, "CL_factor": scale * dL["CL"] * CL,
+         "mass": -(r + 1.0) / mass, "g": -(r + 1.0) / g}
+    return {"lift_balance": r}, {"lift_balance": d}
 
 
 def flap_amplitude(k, aspect_ratio, convention="paper", r2=R2_HAT):
