@@ -125,6 +125,38 @@ def test_records_carry_a_and_delta_and_the_dataset_and_fit_use_them(tmp_path, mo
         kf.fit(kf.campaign_dataset(recs, []), "ns")
 
 
+def test_cross_validation_keeps_the_held_out_cases_out_and_its_choice_reaches_the_fit(tmp_path, monkeypatch):
+    """cross_validate folds the training cases only (every one predicted once, none of the held-out ones),
+    picks per output the settings with the least mean error, and fit trains with them."""
+    plan = kp.make_plan(n_start=24, n_test=6, seed=1)
+    recs, _ = _run_fake(monkeypatch, tmp_path, plan)
+    test_ids = [c["case_id"] for c in plan["cases"] if c["role"] == "test"]
+    ds = kf.campaign_dataset(recs, test_ids)
+    seen = []
+    real_fit = kf.fit
+
+    def spy(sub, mode, **kw):
+        seen.append((set(sub.split["test_case_ids"]), kw["settings"]))
+        return real_fit(sub, mode, **kw)
+    monkeypatch.setattr(kf, "fit", spy)
+    grid = ({"hidden": (8, 8), "weight_decay": 1e-6}, {"hidden": (4, 4), "weight_decay": 1e-2})
+    cv = kf.cross_validate(ds, "ns", grid=grid, n_folds=3, n_members=1, adam_steps=20, lbfgs_steps=3)
+    monkeypatch.setattr(kf, "fit", real_fit)
+    assert cv["n_cases"] == 24 and len(seen) == 6                      # 2 settings x 3 folds
+    folds = [held for held, _ in seen[:3]]
+    assert set().union(*folds) == set(ds.case_ids) - set(test_ids)    # every training case held out once
+    assert sum(len(f) for f in folds) == 24 and not set().union(*folds) & set(test_ids)
+    for row in cv["results"]:
+        assert all(row["metrics"][o]["n_cases"] == 24 for o in kf.OUTPUTS)
+    for o in kf.OUTPUTS:
+        best = min(cv["results"], key=lambda r: r["metrics"][o]["mean_percent"])
+        assert cv["best"][o] == best["settings"]
+    model = kf.fit(ds, "ns", n_members=1, adam_steps=20, lbfgs_steps=3, settings=cv["best"])
+    for o in kf.OUTPUTS:
+        assert [w.shape[1] for w in model.ensembles[o].members[0].weights[:-1]] == cv["best"][o]["hidden"]
+        assert model.info["settings"][o] == cv["best"][o]
+
+
 def test_quasi_steady_trend_depends_on_pitch_amplitude_and_delta():
     x = np.array([[4.0, 0.4, 1000.0, 30.0, 2.0], [4.0, 0.4, 1000.0, 60.0, 2.0], [4.0, 0.4, 1000.0, 45.0, 4.0]])
     qs = kf.quasi_steady_outputs(x)

@@ -10,6 +10,7 @@ from script_loader import load_script
 
 from marsflap.campaign import batch, records
 from marsflap.campaign import kinematics_campaign as kc
+from marsflap.campaign import kinematics_fit as kf
 from marsflap.campaign import kinematics_plan as kp
 
 TINY_FIT = ["--members", "2", "--adam-steps", "30", "--lbfgs-steps", "5"]
@@ -62,6 +63,23 @@ def test_plan_run_resume_fit_next_status(campaign, tmp_path, capsys):
     assert s == 0
     out = capsys.readouterr().out
     assert "budget: 32 of 250 NS cases planned" in out and "train: 16 done, 0 failed, 20 planned" in out
+
+
+def test_cv_step_chooses_the_settings_the_next_fit_uses(campaign, tmp_path, capsys):
+    campaign.main(["plan", "--n-start", "8", "--n-test", "4"])
+    campaign.main(["run", "--roles", "train,test", "--no-progress"])
+    campaign.main(["fit", "--modes", "ns", "--no-v2-slice", *TINY_FIT])
+    fit = json.loads((tmp_path / "results" / "fit_summary.json").read_text())["modes"]["ns"]
+    assert fit["settings_from"] == "defaults" and fit["settings"]["CL"] == {"hidden": [64, 64], "weight_decay": 1e-6}
+    campaign.main(["cv", "--modes", "ns", "--no-v2-slice", "--cv-folds", "2", "--cv-members", "1", "--no-progress",
+                   *TINY_FIT])
+    cv = json.loads((tmp_path / "results" / "cv.json").read_text())
+    r = cv["modes"]["ns"]
+    assert r["n_cases"] == 8 and r["n_folds"] == 2 and len(r["results"]) == len(kf.CV_GRID)
+    assert "cv ns: best per output" in capsys.readouterr().out
+    campaign.main(["fit", "--modes", "ns", "--no-v2-slice", *TINY_FIT])
+    fit = json.loads((tmp_path / "results" / "fit_summary.json").read_text())["modes"]["ns"]
+    assert fit["settings_from"] == "cross-validation (cv.json)" and fit["settings"] == r["best"]
 
 
 def test_fit_joins_the_v2_slice_at_the_paper_kinematics(campaign, tmp_path, capsys):

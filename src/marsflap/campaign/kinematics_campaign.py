@@ -21,11 +21,13 @@ Steps (``marsflap.campaign.kinematics_plan``, ``.kinematics_fit``, ``.adaptive_s
   it as 'navier-stokes-kinematics', refused until the stopping test is met.
 * ``next``: the next adaptive batch (ensemble disagreement x relevance, minimum distance) into the plan.
 * ``status``: budget, cases, machine hours, the learning curve, the stopping test, the transfer check.
+* ``cv``: K-fold cross-validation of the networks' size and weight decay on the training cases (held-out
+  cases excluded) into ``cv.json``; the fits after it use the best settings per output.
 * ``auto``: plan (if none) -> run -> fit -> (stop test met or budget spent? stop) -> next -> run ..., the
   one resumable command of the campaign.
 
 Usage: python runs/ns_kinematics_campaign.py auto --commit --stop-at HH:MM [--n-procs 2] [--batch-size 16]
-       python runs/ns_kinematics_campaign.py {plan,run,fit,phase,export,next,status} [options]
+       python runs/ns_kinematics_campaign.py {plan,run,fit,cv,phase,export,next,status} [options]
 """
 
 import argparse
@@ -60,7 +62,8 @@ def paths(where):
     return {"plan": w.results / "plan.json", "cases": w.results / "cases", "ladders": w.results / "ladders",
             "curve": w.results / "learning_curve.json", "fit": w.results / "fit_summary.json",
             "transfer": w.results / "correction_transfer.json",
-            "phase_fit": w.results / "phase_fit.json", "models": w.out / "models", "runs": w.out / "cases"}
+            "phase_fit": w.results / "phase_fit.json", "cv": w.results / "cv.json", "models": w.out / "models",
+            "runs": w.out / "cases"}
 
 
 def _commit(a, items, msg):
@@ -200,9 +203,11 @@ def cmd_fit(a, plan=None):
     ds.save(a.where.results / "dataset")
     n_test = len(ds.split["test_case_ids"])
     results = {}
+    chosen = fit_settings(p["cv"])
     for mode in a.modes.split(","):
         t0 = time.time()
-        model = kf.fit(ds, mode, n_members=a.members, seed=0, adam_steps=a.adam_steps, lbfgs_steps=a.lbfgs_steps)
+        model = kf.fit(ds, mode, n_members=a.members, seed=0, adam_steps=a.adam_steps, lbfgs_steps=a.lbfgs_steps,
+                       settings=chosen.get(mode))
         model.save(p["models"])
         metrics, test_std = kf.evaluate(model, ds)
         met, reasons = ads.stop_test(metrics)
@@ -211,7 +216,9 @@ def cmd_fit(a, plan=None):
                                      time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), slice_check)
         ads.write_learning_curve(p["curve"], row)
         results[mode] = {"metrics": metrics, "stop_met": met, "not_met": reasons, "fit_s": time.time() - t0,
-                         "data_hash": model.info["data_hash"], "paper_slice": slice_check}
+                         "data_hash": model.info["data_hash"], "paper_slice": slice_check,
+                         "settings": model.info["settings"],
+                         "settings_from": "cross-validation (cv.json)" if chosen.get(mode) else "defaults"}
         print(f"fit {mode}: {ds.n_cases - n_test} training cases ({n_slice} of the v2 slice), {n_test} held out: "
               + ", ".join(f"{o} max {m['max_percent']:.2f} % mean {m['mean_percent']:.2f} %" for o, m in metrics.items())
               + ("  -> STOP test met" if met else f"  ({'; '.join(reasons)})"), flush=True)
@@ -223,6 +230,40 @@ def cmd_fit(a, plan=None):
             f"NS kinematics: fit on {ds.n_cases - n_test} cases, " + ", ".join(
                 f"{m} CL max {r['metrics']['CL']['max_percent']:.2f} %" for m, r in results.items()))
     return results
+
+
+def fit_settings(cv_path):
+    """{mode: {output: settings}} chosen by the last ``cv`` step (``cv.json``), or {} before one ran."""
+    if not Path(cv_path).exists():
+        return {}
+    cv = json.loads(Path(cv_path).read_text())
+    return {mode: r["best"] for mode, r in cv["modes"].items()}
+
+
+def cmd_cv(a, plan=None):
+    """K-fold cross-validation of the networks' settings on the training cases (held-out cases excluded;
+    :func:`marsflap.campaign.kinematics_fit.cross_validate`) per mode, into ``cv.json``; later fits use the
+    best settings per output."""
+    p = paths(a.where)
+    plan = plan or kp.read_plan(p["plan"])
+    ds, n_slice, _ = build_dataset(a, plan)
+    out = {"data_hash": ds.manifest()["data_hash"], "n_slice": n_slice, "modes": {}}
+    for mode in a.modes.split(","):
+        t0 = time.time()
+        r = kf.cross_validate(ds, mode, n_folds=a.cv_folds, n_members=a.cv_members, adam_steps=a.adam_steps,
+                              lbfgs_steps=a.lbfgs_steps, progress=None if a.no_progress else print)
+        r["cv_s"] = time.time() - t0
+        out["modes"][mode] = r
+        for row in r["results"]:
+            print(f"cv {mode} {row['settings']}: " + ", ".join(
+                f"{o} mean {m['mean_percent']:.2f} % max {m['max_percent']:.2f} %" for o, m in row["metrics"].items()),
+                flush=True)
+        print(f"cv {mode}: best per output {r['best']} ({r['cv_s']:.0f} s)", flush=True)
+    out["recorded"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
+    p["cv"].write_text(json.dumps(out, indent=1) + "\n")
+    _commit(a, [p["cv"]], "NS kinematics: cross-validation of the network settings on "
+            f"{next(iter(out['modes'].values()))['n_cases']} training cases")
+    return out
 
 
 def cmd_export(a):
@@ -340,7 +381,7 @@ def cmd_auto(a):
 
 def parse_args(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("step", choices=("plan", "run", "fit", "phase", "export", "next", "status", "auto"))
+    ap.add_argument("step", choices=("plan", "run", "fit", "cv", "phase", "export", "next", "status", "auto"))
     ap.add_argument("--commit", action="store_true", help="git-commit records, plan and curve as they land")
     ap.add_argument("--n-start", type=int, default=kp.N_START)
     ap.add_argument("--n-test", type=int, default=kp.N_TEST)
@@ -358,6 +399,8 @@ def parse_args(argv=None):
     ap.add_argument("--lbfgs-steps", type=int, default=300)
     ap.add_argument("--no-v2-slice", action="store_true", help="fit: leave out the 125 v2 records (A 45 deg, delta 2)")
     ap.add_argument("--correction", default=None, help="fit: mesh correction.json (default: the v3 one), or 'none'")
+    ap.add_argument("--cv-folds", type=int, default=4, help="cv: folds of the training cases")
+    ap.add_argument("--cv-members", type=int, default=2, help="cv: ensemble members per fold fit")
     ap.add_argument("--batch-size", type=int, default=16)
     ap.add_argument("--n-candidates", type=int, default=4096)
     ap.add_argument("--min-distance", type=float, default=ads.MIN_DISTANCE)
@@ -384,7 +427,7 @@ def main(argv, where, commit=None):
     (:class:`Locations`); ``commit(items, message)`` commits records as they land (with ``--commit``)."""
     a = parse_args(argv)
     a.where, a.commit_fn = where, commit
-    steps = {"plan": cmd_plan, "run": cmd_run, "fit": cmd_fit, "phase": cmd_phase, "export": cmd_export,
+    steps = {"plan": cmd_plan, "run": cmd_run, "fit": cmd_fit, "cv": cmd_cv, "phase": cmd_phase, "export": cmd_export,
              "next": cmd_next,
              "status": cmd_status,
              "auto": cmd_auto}

@@ -18,6 +18,8 @@
   which carries the first-order dependence on A and delta), and predict QS x ratio.
 * :func:`evaluate`: eq. 7 errors on the held-out cases (Pohly et al. 2021), the input of the stopping
   test and the learning curve.
+* :func:`cross_validate`: K-fold cross-validation of the networks' size and weight decay on the training
+  cases alone; the fit then uses the best settings per output.
 """
 
 from __future__ import annotations
@@ -170,13 +172,20 @@ class KinematicsModel:
         return cls(mode, {o: Ensemble.load(d / o) for o in info["outputs"]}, info)
 
 
-def fit(dataset, mode="ns", n_members=5, seed=0, adam_steps=1500, lbfgs_steps=300, outputs=OUTPUTS):
-    """Train one ensemble per output on the training cases of ``dataset`` (module docstring for the modes)."""
+#: the network settings of a fit unless cross-validation chose others: those of the shipped models
+DEFAULT_SETTINGS = {"hidden": (64, 64), "weight_decay": 1e-6}
+
+
+def fit(dataset, mode="ns", n_members=5, seed=0, adam_steps=1500, lbfgs_steps=300, outputs=OUTPUTS, settings=None):
+    """Train one ensemble per output on the training cases of ``dataset`` (module docstring for the modes).
+    ``settings``: {output: {'hidden', 'weight_decay'}} (:func:`cross_validate`'s choice), else
+    :data:`DEFAULT_SETTINGS` for every output."""
     from marsflap.surrogate.training import train_ensemble
     if mode not in MODES:
         raise ValueError(f"mode = {mode!r} is unknown; allowed: {', '.join(MODES)}")
     if not dataset.split.get("test_case_ids"):
         raise ValueError(f"data set {dataset.name!r} has no finished held-out case: run some 'test' cases first")
+    chosen = {o: {**DEFAULT_SETTINGS, **((settings or {}).get(o) or {})} for o in outputs}
     fit_ds = dataset
     if mode == "qs-ratio":
         qs = quasi_steady_outputs(dataset.input_matrix(list(INPUT_NAMES)))
@@ -186,12 +195,55 @@ def fit(dataset, mode="ns", n_members=5, seed=0, adam_steps=1500, lbfgs_steps=30
                          dict(dataset.provenance), dict(dataset.split), dict(dataset.variables))
     ensembles = {o: train_ensemble(fit_ds, o, input_names=INPUT_NAMES, n_members=n_members, seed=seed,
                                    log_output=(mode == "qs-ratio" or o in LOG_OUTPUTS), adam_steps=adam_steps,
-                                   lbfgs_steps=lbfgs_steps)
+                                   lbfgs_steps=lbfgs_steps, hidden=tuple(chosen[o]["hidden"]),
+                                   weight_decay=float(chosen[o]["weight_decay"]))
                  for o in outputs}
     train, test = dataset.train_test()
     info = {"n_train": train.n_cases, "n_test": test.n_cases, "data_hash": dataset.manifest()["data_hash"],
-            "n_members": n_members, "seed": seed, "adam_steps": adam_steps, "lbfgs_steps": lbfgs_steps}
+            "n_members": n_members, "seed": seed, "adam_steps": adam_steps, "lbfgs_steps": lbfgs_steps,
+            "settings": {o: {"hidden": list(c["hidden"]), "weight_decay": c["weight_decay"]} for o, c in chosen.items()}}
     return KinematicsModel(mode, ensembles, info)
+
+
+#: the settings :func:`cross_validate` compares: the fit on 205 cases (weight decay 1e-6, no regularisation
+#: to speak of) matched its training cases to 0.4 % mean and missed the held-out ones by 2.7 %
+CV_GRID = ({"hidden": (64, 64), "weight_decay": 1e-6}, {"hidden": (64, 64), "weight_decay": 1e-4},
+           {"hidden": (64, 64), "weight_decay": 1e-3}, {"hidden": (32, 32), "weight_decay": 1e-4})
+
+
+def cross_validate(dataset, mode, grid=CV_GRID, n_folds=4, n_members=2, seed=0, adam_steps=1500, lbfgs_steps=300,
+                   outputs=OUTPUTS, progress=None):
+    """K-fold cross-validation of the network settings ``grid`` on the TRAINING cases of ``dataset`` (its
+    held-out cases stay out, so that choosing settings does not look at the stopping test's cases).  The
+    folds are a seeded random partition of the training cases; each case is predicted by the fit without
+    its fold.  Returns {'results': [{'settings', 'metrics': {output: eq. 7 errors}}], 'best': {output:
+    settings with the least mean error}, 'n_cases', 'n_folds', 'n_members'}."""
+    from marsflap.surrogate.training import eq7_errors
+    train, _ = dataset.train_test()
+    ids = list(train.case_ids)
+    fold = np.random.default_rng(seed).permutation(len(ids)) % n_folds
+    position = {c: i for i, c in enumerate(ids)}
+    results = []
+    for settings in grid:
+        pred = {o: np.full(len(ids), np.nan) for o in outputs}
+        for f in range(n_folds):
+            held = [ids[i] for i in np.flatnonzero(fold == f)]
+            sub = Dataset(f"{train.name}_cv{f}", dict(train.inputs), dict(train.outputs), ids, dict(train.source),
+                          dict(train.provenance), {"test_case_ids": held}, dict(train.variables))
+            model = fit(sub, mode, n_members=n_members, seed=seed, adam_steps=adam_steps, lbfgs_steps=lbfgs_steps,
+                        outputs=outputs, settings={o: settings for o in outputs})
+            _, te = sub.train_test()
+            p = model.predict(te.input_matrix(list(INPUT_NAMES)))
+            rows = [position[c] for c in te.case_ids]
+            for o in outputs:
+                pred[o][rows] = p[o][0]
+            if progress:
+                progress(f"cv {mode} {settings}: fold {f + 1}/{n_folds}")
+        results.append({"settings": {"hidden": list(settings["hidden"]), "weight_decay": settings["weight_decay"]},
+                        "metrics": {o: eq7_errors(train.outputs[o], pred[o]) for o in outputs}})
+    best = {o: min(results, key=lambda r: r["metrics"][o]["mean_percent"])["settings"] for o in outputs}
+    return {"mode": mode, "results": results, "best": best, "n_cases": len(ids), "n_folds": n_folds,
+            "n_members": n_members, "seed": seed}
 
 
 def evaluate(model, dataset):
