@@ -17,6 +17,8 @@ Plain numpy/scipy, no OpenMDAO: :class:`marsflap._openmdao_compat.BlockDiagonalD
 the assembled matrix.
 """
 
+import functools
+
 import numpy as np
 from scipy.sparse import csc_matrix
 from scipy.sparse.csgraph import connected_components
@@ -79,6 +81,24 @@ class BlockStructure:
 PIVOT_TOLERANCE = 1e-10
 
 
+@functools.lru_cache(maxsize=64)
+def _symbolic(pattern_bytes, size):
+    """The symbolic part of :class:`StaticPatternLU` for a boolean (size, size) pattern, computed once per
+    pattern (a Newton loop factorises the same pattern at every step): the elimination order (unknowns with a
+    diagonal entry first) and, in that order, per column k the rows i > k of L's fill (``below``), per row i
+    the columns k < i of L's fill (``lower``) and the columns j > i of U's (``upper``)."""
+    pattern = np.frombuffer(pattern_bytes, dtype=bool).reshape(size, size)
+    order = np.argsort(~np.diag(pattern), kind="stable")
+    fill = pattern[order][:, order] | np.eye(size, dtype=bool)
+    later = np.arange(size)[None, :] > np.arange(size)[:, None]          # later[k, i]: i > k
+    for k in range(size):                                   # symbolic elimination: where the factors fill in
+        fill[np.ix_(fill[:, k] & later[k], fill[k] & later[k])] = True
+    below = tuple(np.flatnonzero(fill[:, k] & later[k]) for k in range(size))
+    lower = tuple(np.flatnonzero(fill[i, :i]) for i in range(size))
+    upper = tuple(np.flatnonzero(fill[i] & later[i]) for i in range(size))
+    return order, below, lower, upper
+
+
 class StaticPatternLU:
     """LU factors (no row exchanges) of a stack of blocks that share one sparsity pattern, computed
     over the pattern's fill only, each step vectorised over the blocks: a few numpy operations per
@@ -102,21 +122,16 @@ class StaticPatternLU:
     def of(cls, dense, pattern):
         """Factors of the blocks ``dense`` (s, s, nb: the blocks last, so that an entry of every block is
         one contiguous vector) whose entries lie in ``pattern`` (s, s), or ``None``."""
-        size = len(pattern)
-        order = np.argsort(~np.diag(pattern), kind="stable")     # unknowns with a diagonal entry first
-        lu, pattern = dense[order][:, order], pattern[order][:, order]     # (fancy indexing: a copy)
-        fill = pattern | np.eye(size, dtype=bool)
-        for k in range(size):                               # symbolic elimination: where the factors fill in
-            fill[np.ix_(fill[:, k] & (np.arange(size) > k), fill[k] & (np.arange(size) > k))] = True
-        lower = [np.flatnonzero(fill[i, :i]) for i in range(size)]
-        upper = [np.flatnonzero(fill[i, i + 1:]) + i + 1 for i in range(size)]
+        order, below, lower, upper = _symbolic(pattern.tobytes(), len(pattern))
+        lu = dense[order][:, order]                             # (fancy indexing: a copy)
+        size = len(order)
         scale = np.abs(lu).max(axis=(0, 1))
         work = np.empty(lu.shape[2], dtype=lu.dtype)
         for k in range(size):
             pivot = lu[k, k]
             if not np.all(np.abs(pivot) > PIVOT_TOLERANCE * scale):
                 return None
-            for i in np.flatnonzero(fill[k + 1:, k]) + k + 1:
+            for i in below[k]:
                 lu[i, k] /= pivot
                 for j in upper[k]:
                     lu[i, j] -= np.multiply(lu[i, k], lu[k, j], out=work)
