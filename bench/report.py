@@ -55,27 +55,38 @@ def vehicle_lines(v):
         "of each round's median call (every call's cost per design is in vehicle.json: the machine's speed drifts "
         "during a run, up to 1.7x between rounds on 2026-12-21, and interleaving spreads that drift over all sizes):",
         "",
-        "| designs | values | per design | peak | values + partials | per design | peak |",
-        "|---|---|---|---|---|---|---|",
+        "| designs | values | per design | peak | + partials, fresh arrays | per design | peak "
+        "| + partials, preallocated | per design | peak |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
-    by = {(row["n"], row["partials"]): row for row in v["power_scaling"]}
+    modes = ("values", "partials", "preallocated")
+
+    def mode_of(row):                               # rows before 2026-12-21 carry partials only
+        return row.get("mode", "partials" if row["partials"] else "values")
+    by = {(row["n"], mode_of(row)): row for row in v["power_scaling"]}
     for n in sorted({row["n"] for row in v["power_scaling"]}):
         cells = []
-        for p in (False, True):
-            row = by.get((n, p), {})
+        for mode in modes:
+            row = by.get((n, mode), {})
             cells += ([f"{row['wall_s']:.3f} s", f"{row['us_per_design']:.1f} us", f"{row['peak_rss_GB']:.2f} GB"]
-                      if "wall_s" in row else [f"failed: {row.get('error')}", "", ""])
+                      if "wall_s" in row else [f"failed: {row['error']}" if "error" in row else "not run", "", ""])
         lines.append(f"| {n} | " + " | ".join(cells) + " |")
     big = [k for k in t if k.endswith("under_8GB")]
+
+    def ratio(stat, mode):
+        return r.get(f"power_{stat}_per_design_max_over_min_{mode}", float("nan"))
     lines += [
         "",
-        f"Cost per design, largest over smallest: {r['power_cost_per_design_max_over_min_values']:.2f}x (values), "
-        f"{r['power_cost_per_design_max_over_min_partials']:.2f}x (with partials); target flat within 1.3x: "
-        f"{met(t['power_cost_per_design_flat_within_1.3x'])}"
-        + (f" (best calls: {r['power_best_call_per_design_max_over_min_values']:.2f}x, "
-           f"{r['power_best_call_per_design_max_over_min_partials']:.2f}x)"
-           if "power_best_call_per_design_max_over_min_values" in r else "") + "; "
-        + ", ".join(f"{k.replace('_', ' ')}: {met(t[k])}" for k in big) + ".",
+        "Cost per design, largest over smallest: " + ", ".join(
+            f"{ratio('cost', m):.2f}x ({label})" for m, label in
+            (("values", "values"), ("partials", "with partials into fresh arrays, a first linearisation"),
+             ("preallocated", "with partials into preallocated arrays, every later linearisation: FlappingPower "
+                              "writes them into OpenMDAO's Jacobian"))) + "; best calls: "
+        + ", ".join(f"{ratio('best_call', m):.2f}x" for m in modes)
+        + f".  Target flat within 1.3x (values and the repeated linearisation): "
+        f"{met(t['power_cost_per_design_flat_within_1.3x'])}; "
+        + ", ".join(f"{k.replace('_', ' ')}: {met(t[k])}" for k in big) + ".  Fresh arrays pay the first touch "
+        "of their pages, about 1.3 s per GB on this VM (about 7 kB of partials per design).",
         "",
     ]
     mis = v.get("mission")

@@ -197,3 +197,26 @@ def test_eq18_power_model_rejects_bad_input():
         prob.set_val(k, v)
     with pytest.raises(om.AnalysisError, match=r"c must be in \(0, inf\]|c .*-0.06"):
         prob.run_model()
+
+
+def test_eq18_power_model_writes_partials_into_the_jacobian_in_chunks(monkeypatch):
+    """Over more designs than a chunk (7 designs in chunks of 3), with error factors other than 1, the
+    eq. 16-18 partials go straight into the Jacobian's arrays (every sub-Jacobian but the factors') and
+    still pass complex step: the factors' partials are taken before the scaled series' are scaled in place."""
+    from marsflap.components import flapping_power as fp
+    from marsflap.physics import power
+    monkeypatch.setattr(power, "EQ18_CHUNK_DESIGNS", 3)
+    seen = []
+
+    def spy(*args, partials_out=None, **kwargs):
+        if kwargs.get("partials"):
+            seen.append(partials_out)
+        return power.flapping_power_eq18(*args, partials_out=partials_out, **kwargs)
+    monkeypatch.setattr(fp, "flapping_power_eq18", spy)
+    n = 7
+    inputs = {k: np.resize(v, (n,) + np.shape(v)[1:]) for k, v in _eq18_inputs(4).items()}
+    inputs.update(CP_aero_flap_factor=np.linspace(0.8, 1.2, n), CP_aero_pitch_factor=np.linspace(1.3, 0.7, n))
+    comp = FlappingPower(num_nodes=n, power_model="eq16-18", n_harmonics=4)
+    check_component(comp, inputs, method="cs", atol=1e-12, rtol=1e-9)
+    declared = sum(x not in fp.AERO_FACTORS for wrt in comp._wrt.values() for x in wrt)
+    assert seen and all(sum(map(len, views.values())) == declared for views in seen)

@@ -59,8 +59,10 @@ def test_bench_vehicle_quick(tmp_path):
     assert_context(r)
     assert r["power_model"] == r["power_model_default"] == POWER_MODEL_DEFAULT
     assert r["power_eq16_18"]["max_rel_diff_numpy_vs_casadi"] < 1e-12
-    assert {(row["n"], row["partials"]) for row in r["power_scaling"]} == {(200, False), (400, False), (200, True),
-                                                                          (400, True)}
+    assert {(row["n"], row["mode"]) for row in r["power_scaling"]} == {
+        (n, mode) for n in (200, 400) for mode in ("values", "partials", "preallocated")}
+    assert all(row["partials"] == (row["mode"] != "values") for row in r["power_scaling"])
+    assert "power_cost_per_design_max_over_min_preallocated" in r["ratios"]
     assert all(row["peak_rss_GB"] > 0 for row in r["power_scaling"])
     for row in r["power_scaling"]:         # per size: the median over the 2 rounds of each round's median call
         assert len(row["rounds_us_per_design"]) == 2 and len(row["calls_us_per_design"]) == 2

@@ -227,3 +227,27 @@ def test_eq18_power_in_design_chunks_equals_one_pass(monkeypatch):
     h = 1e-30
     cs, _ = power.flapping_power_eq18(**{**inp, "f": inp["f"] + 1j * h}, samples_per_period=200, partials=False)
     np.testing.assert_allclose(np.imag(cs["P_total"]) / h, d_one["P_total"]["f"], rtol=1e-12)
+
+
+@pytest.mark.parametrize("chunk", [None, 5])
+def test_eq18_power_partials_into_preallocated_arrays(monkeypatch, chunk):
+    """partials_out (one pass, and in chunks of 5 over 36 designs): the partials it names are written into
+    the given arrays, returned as those very arrays, and equal the partials of a call without it; the
+    others come back as before."""
+    from marsflap.physics import power
+    inp = _design_inputs()
+    n, nc = inp["CM_flap_harmonics"].shape
+    _, fresh = power.flapping_power_eq18(**inp, samples_per_period=200, shape_partials=False)
+    if chunk:
+        monkeypatch.setattr(power, "EQ18_CHUNK_DESIGNS", chunk)
+    out = {"P_total": {"f": np.full(n, np.nan), "CM_flap_harmonics": np.full((n, nc), np.nan)},
+           "P_pitch_wing": {"c_root": np.full(n, np.nan)}}
+    _, d = power.flapping_power_eq18(**inp, samples_per_period=200, shape_partials=False, partials_out=out)
+    assert set(d) == set(fresh)
+    for o, dd in fresh.items():
+        assert set(d[o]) == set(dd)
+        for x, ref in dd.items():
+            if x in out.get(o, {}):
+                assert d[o][x] is out[o][x]
+            ref = np.broadcast_to(ref, np.shape(d[o][x]))
+            np.testing.assert_allclose(d[o][x], ref, rtol=1e-12, atol=1e-12 * np.max(np.abs(ref)))

@@ -234,8 +234,9 @@ class FlappingPower(om.ExplicitComponent):
         for name in ("CP_aero_flap", "CP_aero_pitch"):
             check_range(name, inputs[name], 0.0, None, error=err)
 
-    def _evaluate(self, inputs, partials):
-        """Values (and partials) of :func:`marsflap.physics.power.flapping_power` at the inputs."""
+    def _evaluate(self, inputs, partials, partials_out=None):
+        """Values (and partials) of :func:`marsflap.physics.power.flapping_power` at the inputs (eq. 16-18:
+        the partials into ``partials_out`` where given)."""
         self._check(inputs)
         o = self.options
         wave_inputs = self._wave_inputs()
@@ -248,7 +249,7 @@ class FlappingPower(om.ExplicitComponent):
             return flapping_power_eq18(**args, **wave,
                                        samples_per_period=o["samples_per_period"], inertia=o["inertia"],
                                        partials=partials, shape_partials=bool(wave_inputs),
-                                       error=om.AnalysisError)
+                                       error=om.AnalysisError, partials_out=partials_out)
         return flapping_power(**args, **wave, samples_per_period=o["samples_per_period"],
                               inertia=o["inertia"], partials=partials, error=om.AnalysisError)
 
@@ -263,18 +264,44 @@ class FlappingPower(om.ExplicitComponent):
                                    f"(f = {np.real(inputs['f'][i]):g} Hz)")
 
     def compute_partials(self, inputs, partials):
-        _, d = self._evaluate(inputs, partials=True)
         pm = self.options["power_model"]
+        views = self._jacobian_views(partials) if pm == "eq16-18" else None
+        _, d = self._evaluate(inputs, partials=True, partials_out=views)
         scaled_by = {scaled[pm]: factor for factor, scaled in AERO_FACTORS.items()}
         for out, wrt in self._wrt.items():
-            for x in wrt:
+            # the factors first: their partials need those of the scaled inputs before these are scaled in place
+            for x in sorted(wrt, key=lambda name: name not in AERO_FACTORS):
                 if x in AERO_FACTORS:         # d/d factor = d/d(scaled input) . scaled input (chain rule)
                     x0 = AERO_FACTORS[x][pm]
                     dx = np.asarray(d[out][x0])
                     partials[out, x] = np.sum(dx * inputs[x0], axis=-1) if dx.ndim == 2 else dx * inputs[x0]
-                elif x in scaled_by:          # the physics saw x * factor
+                    continue
+                dx = d[out][x]
+                written = views is not None and dx is views.get(out, {}).get(x)
+                if x in scaled_by:            # the physics saw x * factor
                     f = inputs[scaled_by[x]]
-                    dx = np.asarray(d[out][x])
-                    partials[out, x] = np.ravel(dx * (f[:, None] if dx.ndim == 2 else f))
-                else:
-                    partials[out, x] = np.ravel(d[out][x])
+                    f = f[:, None] if np.ndim(dx) == 2 else f
+                    if written:
+                        np.multiply(dx, f, out=dx)
+                    else:
+                        partials[out, x] = np.ravel(dx * f)
+                elif not written:
+                    partials[out, x] = np.ravel(dx)
+
+    def _jacobian_views(self, partials):
+        """{output: {input: the Jacobian's own array of that sub-Jacobian, shaped as the physics' partial}}:
+        the eq. 16-18 partials are written there in place (a repeated linearisation then touches no fresh
+        memory, see :func:`marsflap.physics.power.flapping_power_eq18`); a sub-Jacobian that the Jacobian
+        does not hand out as a plain array of the declared size is left to the copy."""
+        n = self.options["num_nodes"]
+        nc = mh.n_coefficients(self.options["n_harmonics"])
+        views = {}
+        for out, wrt in self._wrt.items():
+            for x in wrt:
+                if x in AERO_FACTORS:
+                    continue
+                shape = (n, nc) if x.endswith("_harmonics") else (n,)
+                target = partials[out, x]
+                if isinstance(target, np.ndarray) and target.size == np.prod(shape) and target.flags.c_contiguous:
+                    views.setdefault(out, {})[x] = target.reshape(shape)
+        return views

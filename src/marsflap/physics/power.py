@@ -285,10 +285,11 @@ def _chain_vehicle(wing, d_wing, table, mass):
 EQ18_CHUNK_DESIGNS = 4096
 
 
-def _in_design_chunks(function, args, options, chunk):
+def _in_design_chunks(function, args, options, chunk, out=None):
     """``function(**args, **options)`` over slices of ``chunk`` designs, written into whole-length
     values and partials (an input whose first axis is not the designs', e.g. a scalar, goes whole to
-    every slice); ``None`` when there are no more than ``chunk`` designs."""
+    every slice), the partials into ``out[output][input]`` where given; ``None`` when there are no
+    more than ``chunk`` designs."""
     n = max((np.shape(v)[0] for v in args.values() if np.ndim(v) >= 1), default=1)
     if n <= chunk:
         return None
@@ -298,9 +299,10 @@ def _in_design_chunks(function, args, options, chunk):
         v, d = function(**{k: x[sl] if np.ndim(x) >= 1 and np.shape(x)[0] == n else x for k, x in args.items()},
                         **options)
         if values is None:
-            dtype = np.result_type(*v.values())
+            # complex when any input is (a chunk of zero imaginary parts comes back real)
+            dtype = np.result_type(*v.values(), *(np.asarray(a).dtype for a in args.values()))
             values = {o: np.empty((n,) + np.shape(x)[1:], dtype=dtype) for o, x in v.items()}
-            partials = None if d is None else {o: {x: np.empty((n,) + np.shape(a)[1:]) for x, a in dd.items()}
+            partials = None if d is None else {o: {x: _buffer(out, o, x, (n,) + np.shape(a)[1:]) for x, a in dd.items()}
                                                for o, dd in d.items()}
         for o, x in v.items():
             values[o][sl] = x
@@ -310,11 +312,27 @@ def _in_design_chunks(function, args, options, chunk):
     return values, partials
 
 
+def _buffer(out, output, wrt, shape):
+    """``out[output][wrt]`` where given, else a fresh array of ``shape``."""
+    given = (out or {}).get(output, {}).get(wrt)
+    return np.empty(shape) if given is None else given
+
+
+def _written_into(partials, out):
+    """``partials`` with each array that ``out[output][input]`` gives copied into it and replaced by it."""
+    for o, dd in (out or {}).items():
+        for x, target in dd.items():
+            if x in partials.get(o, {}):
+                np.copyto(target, partials[o][x])
+                partials[o][x] = target
+    return partials
+
+
 def flapping_power_eq18(mass, wing_mass_fraction, f, Phi, R, c_root, rho, U_ref, S, c, CM_flap_harmonics,
                         CM_pitch_harmonics, kappa=waveforms.KAPPA_DEFAULT, delta=waveforms.DELTA_DEFAULT,
                         pitch_amplitude=waveforms.PITCH_AMPLITUDE_DEFAULT,
                         samples_per_period=ip.SAMPLES_PER_PERIOD, inertia="paper", partials=True, shape_partials=True,
-                        error=ValueError):
+                        error=ValueError, partials_out=None):
     """Eq. 15-19 with the positive part taken of the summed axis power (``power_model='eq16-18'``).
 
     Per wing: ``P_flap_wing``, ``P_pitch_wing`` = <Xi(i_dot (M_in,i - M_aero,i))> from the Fourier
@@ -333,15 +351,23 @@ def flapping_power_eq18(mass, wing_mass_fraction, f, Phi, R, c_root, rho, U_ref,
     Complex step: the means are real-valued functions, so complex inputs are continued to first order
     with the exact Jacobian, X(x + i h) = X(x) + i h X'(x), as in :func:`flapping_power`.
 
-    More than :data:`EQ18_CHUNK_DESIGNS` designs are taken in chunks of that many (:func:`_in_design_chunks`)."""
+    More than :data:`EQ18_CHUNK_DESIGNS` designs are taken in chunks of that many (:func:`_in_design_chunks`).
+    ``partials_out`` ({output: {input: array shaped as that partial}}, any subset) receives those partials
+    in place: a linearisation that is repeated (FlappingPower's, into OpenMDAO's Jacobian) then writes
+    memory it has touched before instead of fresh pages, which cost about 1.3 s per GB on first touch on
+    this VM, 9 us per design (``bench/bench_vehicle.py``, ``preallocated``)."""
     args = dict(mass=mass, wing_mass_fraction=wing_mass_fraction, f=f, Phi=Phi, R=R, c_root=c_root, rho=rho,
                 U_ref=U_ref, S=S, c=c, CM_flap_harmonics=CM_flap_harmonics, CM_pitch_harmonics=CM_pitch_harmonics,
                 kappa=kappa, delta=delta, pitch_amplitude=pitch_amplitude)
     options = dict(samples_per_period=samples_per_period, inertia=inertia, partials=partials,
                    shape_partials=shape_partials, error=error)
-    chunked = _in_design_chunks(flapping_power_eq18, args, options, EQ18_CHUNK_DESIGNS)
+    chunked = _in_design_chunks(flapping_power_eq18, args, options, EQ18_CHUNK_DESIGNS,
+                                out=partials_out if partials else None)
     if chunked is not None:
         return chunked
+    if partials and partials_out:
+        values, d = flapping_power_eq18(**args, **options)
+        return values, _written_into(d, partials_out)
     if any(np.iscomplexobj(v) and np.any(np.imag(v) != 0) for v in args.values()):
         real = {k: np.real(v) for k, v in args.items()}
         values, d = flapping_power_eq18(**real, samples_per_period=samples_per_period, inertia=inertia,
@@ -353,6 +379,8 @@ def flapping_power_eq18(mass, wing_mass_fraction, f, Phi, R, c_root, rho, U_ref,
                 step = step + (np.sum(val * im, axis=-1) if np.ndim(val) == 2 else val * im)
             values[out] = values[out] + 1j * step
         return values, (d if partials else None)
+    if any(np.iscomplexobj(v) for v in args.values()):   # zero imaginary parts (a complex-step vector)
+        return flapping_power_eq18(**{k: np.real(v) for k, v in args.items()}, **options)
     mw_val, mw_d = wing_mass_partials(mass, wing_mass_fraction)
     m_w = mw_val["m_w"]
     kin = {"f": f, "Phi": Phi, "R": R, "c_root": c_root, "kappa": kappa, "delta": delta,
