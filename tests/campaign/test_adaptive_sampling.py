@@ -96,12 +96,36 @@ def test_select_batch_takes_the_best_scores_at_a_minimum_distance():
 def test_propose_batch_prefers_disagreement_where_designs_are_relevant():
     def predict(x):     # disagreement grows with k; the relevance cuts the fast-pitching corner
         return {"CL": (np.ones(len(x)), 0.03 * x[:, 1] / 0.6)}
-    pts, why = ads.propose_batch(predict, np.zeros((0, 5)), 4, seed=7, n_candidates=256)
+    pts, why = ads.propose_batch(predict, np.zeros((0, 5)), 4, seed=7, n_candidates=256, space_filling=0.0)
     assert len(pts) == 4 and len(why) == 4 and "relevance" in why[0]
     w = ads.relevance(pts)
     assert np.all(pts[:, 1] > 0.4) and np.all(w > 0.5)
     u = ads.to_unit(pts)
     assert min(np.linalg.norm(u[i] - u[j]) for i in range(4) for j in range(i)) >= ads.MIN_DISTANCE
+
+
+def test_mixed_batch_fills_the_relevant_interior_away_from_the_planned_cases():
+    """Half a batch by score, half space-filling inside the limits: with the planned cases and the
+    disagreement both at high k, the space-filling picks go to low k, all relevant, all apart."""
+    def predict(x):
+        return {"CL": (np.ones(len(x)), 0.03 * x[:, 1] / 0.6)}
+    existing = ads.from_unit(np.column_stack([np.full(8, 0.5), np.linspace(0.8, 1.0, 8), np.full((8, 3), 0.5)]))
+    pts, why = ads.propose_batch(predict, existing, 6, seed=7, n_candidates=512)
+    assert len(pts) == 6 and sum(w.startswith("adaptive") for w in why) == 3
+    fill = pts[[w.startswith("space-filling") for w in why]]
+    assert len(fill) == 3 and np.all(ads.relevance(fill) == 1.0)
+    assert np.mean(fill[:, 1]) < np.mean(pts[:3, 1])                # away from the high-k cluster and picks
+    u, ue = ads.to_unit(pts), ads.to_unit(existing)
+    assert min(np.linalg.norm(u[i] - u[j]) for i in range(6) for j in range(i)) >= ads.MIN_DISTANCE
+    assert np.min(np.linalg.norm(u[:, None] - ue[None], axis=2)) >= ads.MIN_DISTANCE
+    # the maximin rule: the first space-filling pick is the eligible candidate farthest from all planned
+    cand = ads.sobol_points(512, 7)
+    eligible = ads.relevance(cand) >= 1.0
+    taken = np.concatenate([existing, pts[:3]])
+    d = np.min(np.linalg.norm(ads.to_unit(cand)[:, None] - ads.to_unit(taken)[None], axis=2), axis=1)
+    np.testing.assert_allclose(fill[0], cand[np.flatnonzero(eligible)[np.argmax(d[eligible])]])
+    with pytest.raises(ValueError, match="space_filling"):
+        ads.propose_batch(predict, existing, 2, seed=7, n_candidates=64, space_filling=1.5)
 
 
 def test_stopping_test_of_eq7_targets():

@@ -2,6 +2,7 @@
 on tiny inputs with the fake solver of tests/kinematics_fake.py (no OpenFOAM, no git)."""
 
 import json
+from pathlib import Path
 from types import SimpleNamespace
 
 import pytest
@@ -57,7 +58,7 @@ def test_plan_run_resume_fit_next_status(campaign, tmp_path, capsys):
     campaign.main(["next", "--batch-size", "4", "--n-candidates", "128", "--no-v2-slice", *TINY_FIT])
     plan = kp.read_plan(plan_path)
     new = [c for c in plan["cases"] if c["batch"] == 1]
-    assert len(new) == 4 and all(c["why"].startswith("adaptive: disagreement") for c in new)
+    assert len(new) == 4 and sorted(c["why"].split(":")[0] for c in new) == ["adaptive"] * 2 + ["space-filling"] * 2
     assert "refitting" not in capsys.readouterr().out             # the fit's model matched the data
     s = campaign.main(["status"])
     assert s == 0
@@ -141,6 +142,25 @@ def test_auto_runs_to_the_budget_and_resumes(campaign, tmp_path, monkeypatch, ca
         assert "no next batch" in out and n == 21
     campaign.main(argv)                                            # resumes: nothing is run again
     assert len(campaign.calls) == n
+
+
+def test_auto_stops_only_when_the_installable_mode_meets_the_test(monkeypatch, capsys):
+    """qs-ratio meeting the stopping test does not end auto (export installs the ns fit only); ns does."""
+    fits = iter([{"qs-ratio": {"stop_met": True}, "ns": {"stop_met": False}},
+                 {"qs-ratio": {"stop_met": False}, "ns": {"stop_met": True}}])
+    steps = []
+    monkeypatch.setattr(kc, "cmd_plan", lambda a: None)
+    monkeypatch.setattr(kc.kp, "read_plan", lambda path: {})
+    monkeypatch.setattr(kc, "cmd_run", lambda a, plan: {"train": {"not_run": 0}})
+    monkeypatch.setattr(kc, "cmd_fit", lambda a, plan: next(fits))
+    monkeypatch.setattr(kc, "cmd_next", lambda a, plan: steps.append("next") or ["case"])
+    monkeypatch.setattr(kc, "cmd_phase", lambda a, plan: steps.append("phase"))
+    a = kc.parse_args(["auto"])
+    a.where = kc.Locations(results=Path("r"), out=Path("o"), v2_records=Path("v"), correction=Path("c"),
+                           reference_ladders=Path("l"))
+    assert kc.cmd_auto(a) == 0 and steps == ["next", "phase"]
+    out = capsys.readouterr().out
+    assert "met by qs-ratio, not by ns" in out and "stopping test met by ns" in out
 
 
 def test_bad_options(campaign):

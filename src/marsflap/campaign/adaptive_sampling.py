@@ -30,6 +30,8 @@ campaign that adds A and delta; it is plain numpy/scipy on numbers (no NS run, n
   relevance, the disagreement being each output's ensemble std over |mean|, divided by that output's
   target max error (:data:`TARGETS`), the largest over the outputs; picked greedily with a minimum
   unit-cube distance between the picks and to the cases already planned.
+* **Mixed batches** (:func:`propose_batch`): a share (:data:`SPACE_FILLING_FRACTION`) of each batch is
+  picked space-filling (maximin distance to the planned cases) among the candidates inside the limits.
 * **Stopping test** (:func:`stop_test`): the held-out cases' eq. 7 errors, <CL> max < 3 % and
   mean < 1 %, C_P,flap and C_P,pitch max < 5 % (issue 22).
 * **Budget** (:data:`BUDGET` = 250 NS cases, every case of the campaign: start set, held-out set,
@@ -225,19 +227,57 @@ def select_batch(candidates, score, n, existing=(), min_distance=MIN_DISTANCE):
     return picks
 
 
-def propose_batch(predict, existing, n, seed, n_candidates=4096, min_distance=MIN_DISTANCE, limits=None):
-    """(points, reasons) of the next adaptive batch: ``n_candidates`` points of a fresh scrambled Sobol
-    stream (``seed``) scored by :func:`disagreement` x :func:`relevance` and picked by :func:`select_batch`
-    away from ``existing`` (box points already planned).  ``predict(x)``: {output: (mean, std)} of the
-    ensembles trained on the cases so far."""
+def space_filling_picks(candidates, n, existing=(), eligible=None, min_distance=MIN_DISTANCE):
+    """Indices of up to ``n`` candidates (box points) picked greedily farthest (unit cube) from ``existing``
+    and from each other (maximin), among the ``eligible`` ones (a mask; default all), none nearer than
+    ``min_distance`` to those."""
+    u = to_unit(candidates)
+    ok = np.ones(len(u), dtype=bool) if eligible is None else np.asarray(eligible, dtype=bool).copy()
+    nearest = (np.min(np.linalg.norm(u[:, None, :] - to_unit(existing)[None, :, :], axis=2), axis=1)
+               if len(existing) else np.full(len(u), np.inf))
+    picks = []
+    while len(picks) < n:
+        free = ok & (nearest >= min_distance)
+        if not free.any():
+            break
+        i = int(np.flatnonzero(free)[np.argmax(nearest[free])])
+        picks.append(i)
+        ok[i] = False
+        nearest = np.minimum(nearest, np.linalg.norm(u - u[i], axis=1))
+    return picks
+
+
+#: default share of a batch picked space-filling inside the design limits (:func:`propose_batch`)
+SPACE_FILLING_FRACTION = 0.5
+
+
+def propose_batch(predict, existing, n, seed, n_candidates=4096, min_distance=MIN_DISTANCE, limits=None,
+                  space_filling=SPACE_FILLING_FRACTION):
+    """(points, reasons) of the next batch from ``n_candidates`` points of a fresh scrambled Sobol stream
+    (``seed``): ``n - round(space_filling n)`` picked by score = :func:`disagreement` x :func:`relevance`
+    (:func:`select_batch`), the rest space-filling among the candidates inside the design limits
+    (relevance 1; :func:`space_filling_picks`), all away from ``existing`` (box points already planned)
+    and from each other.  The held-out mean error is an average over the relevant box, while the
+    disagreement peaks at the box's edges and corners (where the adaptive picks of 2026-12-20/21 went),
+    so the space-filling share samples the interior where the held-out cases lie.  ``predict(x)``:
+    {output: (mean, std)} of the ensembles trained on the cases so far."""
+    if not 0.0 <= space_filling <= 1.0:
+        raise ValueError(f"space_filling = {space_filling!r} must be in [0, 1]")
     cand = sobol_points(n_candidates, seed)
     rel = relevance(cand, limits)
     dis = disagreement(predict(cand))
     score = dis * rel
-    picks = select_batch(cand, score, n, existing, min_distance)
+    n_fill = int(round(space_filling * n))
+    picks = select_batch(cand, score, n - n_fill, existing, min_distance)
     why = [f"adaptive: disagreement {dis[i]:.3g} x relevance {rel[i]:.3g} = {score[i]:.3g} "
            f"(best of {n_candidates} Sobol candidates, seed {seed})" for i in picks]
-    return cand[picks], why
+    taken = np.concatenate([np.reshape(existing, (-1, len(INPUT_NAMES))), cand[picks]])
+    fill = space_filling_picks(cand, n_fill, taken, eligible=rel >= 1.0, min_distance=min_distance)
+    u, ut = to_unit(cand), to_unit(taken)
+    why += [f"space-filling: unit-cube distance {np.min(np.linalg.norm(ut - u[i], axis=1)):.3g} to the nearest "
+            f"planned case, inside the design limits (disagreement {dis[i]:.3g}; of {n_candidates} Sobol "
+            f"candidates, seed {seed})" for i in fill]
+    return cand[picks + fill], why
 
 
 # ---------------------------------------------------------------------------- stopping rule

@@ -19,12 +19,13 @@ Steps (``marsflap.campaign.kinematics_plan``, ``.kinematics_fit``, ``.adaptive_s
 * ``export``: the latest ``ns`` fit and the phase model as a model directory with A in rad
   (:mod:`.kinematics_export`), usable by path as ``surrogate=`` of sizing and power; ``--install`` registers
   it as 'navier-stokes-kinematics', refused until the stopping test is met.
-* ``next``: the next adaptive batch (ensemble disagreement x relevance, minimum distance) into the plan.
+* ``next``: the next batch into the plan, half adaptive (ensemble disagreement x relevance), half
+  space-filling inside the design limits (``--space-filling``), a minimum distance between all.
 * ``status``: budget, cases, machine hours, the learning curve, the stopping test, the transfer check.
 * ``cv``: K-fold cross-validation of the networks' size and weight decay on the training cases (held-out
   cases excluded) into ``cv.json``; the fits after it use the best settings per output.
-* ``auto``: plan (if none) -> run -> fit -> (stop test met or budget spent? stop) -> next -> run ..., the
-  one resumable command of the campaign.
+* ``auto``: plan (if none) -> run -> fit -> (ns meets the stop test, or budget spent? stop) -> next -> run
+  ..., the one resumable command of the campaign.
 
 Usage: python runs/ns_kinematics_campaign.py auto --commit --stop-at HH:MM [--n-procs 2] [--batch-size 16]
        python runs/ns_kinematics_campaign.py {plan,run,fit,cv,phase,export,next,status} [options]
@@ -54,6 +55,11 @@ class Locations:
     v2_records: Path
     correction: Path
     reference_ladders: Path
+
+
+#: the mode whose fit ``export --install`` registers (the registered models carry no quasi-steady factor),
+#: so the one whose stopping test ends ``auto``
+INSTALLABLE_MODE = "ns"
 
 
 def paths(where):
@@ -307,7 +313,8 @@ def cmd_next(a, plan=None):
     batch = 1 + max(c["batch"] for c in plan["cases"])
     points, why = ads.propose_batch(lambda x: model.predict(x, relative=True), existing, min(a.batch_size, left),
                                     seed=plan["seed"] + 1000 + batch, n_candidates=a.n_candidates,
-                                    min_distance=a.min_distance, limits=plan.get("limits"))
+                                    min_distance=a.min_distance, limits=plan.get("limits"),
+                                    space_filling=a.space_filling)
     ids = kp.add_batch(plan, points, why)
     kp.write_plan(p["plan"], plan)
     print(f"next: batch {batch}, {len(ids)} cases; {kp.budget_used(plan)} of {plan['budget']} planned")
@@ -338,7 +345,7 @@ def campaign_status(plan, where):
     return {"budget": plan["budget"], "planned": kp.budget_used(plan), "roles": roles,
             "hours": sum(walls) / 3600.0, "median_case_s": statistics.median(walls) if walls else None,
             "learning_curve": curve, "latest": latest,
-            "stop_met": any(r["stop_met"] for r in latest.values()),
+            "stop_met": bool(latest.get(INSTALLABLE_MODE, {}).get("stop_met")),
             "transfer": json.loads(p["transfer"].read_text()) if p["transfer"].exists() else None}
 
 
@@ -368,11 +375,13 @@ def cmd_auto(a):
             print("stop time reached: the campaign resumes from its records with the same command")
             return 0
         results = cmd_fit(a, plan)
-        if any(r["stop_met"] for r in results.values()):
-            print("stopping test met: " + ", ".join(m for m, r in results.items() if r["stop_met"])
-                  + "; the phase model follows")
+        if results.get(INSTALLABLE_MODE, {}).get("stop_met"):      # only that fit can be exported
+            print(f"stopping test met by {INSTALLABLE_MODE}; the phase model follows")
             cmd_phase(a, plan)
             return 0
+        if any(r["stop_met"] for r in results.values()):
+            print("stopping test met by " + ", ".join(m for m, r in results.items() if r["stop_met"])
+                  + f", not by {INSTALLABLE_MODE} (the one export installs): the campaign goes on")
         if not cmd_next(a, plan):
             print("no next batch (budget spent, or no candidate far enough from the planned cases) "
                   "without meeting the stopping test")
@@ -404,6 +413,8 @@ def parse_args(argv=None):
     ap.add_argument("--batch-size", type=int, default=16)
     ap.add_argument("--n-candidates", type=int, default=4096)
     ap.add_argument("--min-distance", type=float, default=ads.MIN_DISTANCE)
+    ap.add_argument("--space-filling", type=float, default=ads.SPACE_FILLING_FRACTION,
+                    help="next: share of a batch picked space-filling inside the design limits (0-1)")
     ap.add_argument("--to", default=None, help="export: the model directory to write (default out/ns_kinematics/model)")
     ap.add_argument("--install", action="store_true",
                     help="export: install as the registered 'navier-stokes-kinematics' (stopping test met only)")
