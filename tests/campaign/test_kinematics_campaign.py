@@ -105,15 +105,20 @@ def test_records_carry_a_and_delta_and_the_dataset_and_fit_use_them(tmp_path, mo
     r_cl = m.evaluate(ds.inputs["aspect_ratio"], ds.inputs["reduced_frequency"], ds.inputs["Re"])[0]
     assert np.allclose(dc.outputs["CL"], ds.outputs["CL"] * r_cl) and "mesh_correction" in dc.source
     # both fit modes on tiny training; held-out errors and a saved model that predicts the same
+    models = {}
     for mode in kf.MODES:
-        model = kf.fit(ds, mode, n_members=2, adam_steps=40, lbfgs_steps=5)
+        model = models[mode] = kf.fit(ds, mode, n_members=2, adam_steps=40, lbfgs_steps=5)
         metrics, spread = kf.evaluate(model, ds)
         assert set(metrics) == set(kf.OUTPUTS) and metrics["CL"]["n_cases"] == 6 and spread >= 0
-        assert model.ensembles["CL"].members[0].log_inputs.tolist() == [False, False, True, False, True]
+        cl = model.ensembles["CL"]
+        log_inputs = cl.log_inputs if mode == "ns-gp" else cl.members[0].log_inputs   # a GP holds its input map
+        assert log_inputs.tolist() == [False, False, True, False, True]
         model.save(tmp_path / "m")
         again = kf.KinematicsModel.load(tmp_path / "m", mode)
+        assert type(again.ensembles["CL"]) is type(cl)
         x = ds.input_matrix(list(ads.INPUT_NAMES))[:3]
         assert np.allclose(again.predict(x)["CL"][0], model.predict(x)["CL"][0])
+    model = models["qs-ratio"]
     check = kf.paper_slice_check(model)
     assert check["reference"] == "navier-stokes-v3" and set(check["outputs"]) == set(kf.OUTPUTS)
     assert check["outputs"]["CL"]["stated_percent"] == pytest.approx(10.468, abs=0.01)   # v3's stated <CL> error

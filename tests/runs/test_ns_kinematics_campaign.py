@@ -50,7 +50,7 @@ def test_plan_run_resume_fit_next_status(campaign, tmp_path, capsys):
     campaign.main(["fit", "--no-v2-slice", *TINY_FIT])
     curve = json.loads((tmp_path / "results" / "learning_curve.json").read_text())["rows"]
     assert {(r["mode"], r["n_campaign_train"], r["n_test"], r["n_slice"]) for r in curve} == {
-        ("ns", 16, 6, 0), ("qs-ratio", 16, 6, 0)}
+        ("ns", 16, 6, 0), ("qs-ratio", 16, 6, 0), ("ns-gp", 16, 6, 0)}
     assert (tmp_path / "results" / "learning_curve.csv").exists()
     assert (tmp_path / "results" / "dataset" / "ns_kinematics_corrected.csv").exists()   # v3: medium x r
     out = capsys.readouterr().out
@@ -211,3 +211,44 @@ def test_export_turns_A_into_radians_exactly_and_sizing_runs_on_the_directory(ca
     prob.set_val("delta", 1.5)
     prob.run_model()
     assert np.isfinite(prob.get_val("P_total")).all() and prob.get_val("CL")[0] > 0
+
+
+def test_gaussian_process_fit_exports_and_sizes_with_exact_totals(campaign, tmp_path):
+    """mode ns-gp: fitted, exported with A in rad exactly, and the directory sizes a vehicle whose totals
+    through the Newton loop (d<CL>/dA, d/d delta from the GP's own Jacobian) match finite differences;
+    qs-ratio cannot be exported."""
+    import numpy as np
+    import openmdao.api as om
+
+    from marsflap.campaign import kinematics_export as kx
+    from marsflap.groups.hover_sizing import HoverSizing
+    from marsflap.surrogate.gaussian_process import GaussianProcessModel, load_surrogate
+    campaign.main(["plan", "--n-start", "12", "--n-test", "4"])
+    campaign.main(["run", "--roles", "train,test", "--no-progress"])
+    campaign.main(["fit", "--modes", "ns-gp,qs-ratio", *TINY_FIT])
+    with pytest.raises(SystemExit, match="--mode qs-ratio cannot be exported"):
+        campaign.main(["export", "--mode", "qs-ratio"])
+    campaign.main(["export", "--mode", "ns-gp"])
+    model = tmp_path / "out" / "model"
+    deg, rad = load_surrogate(tmp_path / "out" / "models" / "ns-gp" / "CL"), load_surrogate(model / "CL")
+    assert isinstance(rad, GaussianProcessModel) and rad.manifest["input_units"] == {"pitch_amplitude": "rad"}
+    assert json.loads((model / "export.json").read_text())["mode"] == "ns-gp"
+    rng = np.random.default_rng(1)
+    x = np.column_stack([rng.uniform(2, 6, 30), rng.uniform(0.2, 0.6, 30), 10 ** rng.uniform(2, 4, 30),
+                         rng.uniform(25, 65, 30), rng.uniform(0.5, 5, 30)])
+    assert kx.predictions_agree(deg, rad, x) < 1e-10     # round-off, amplified by the GP's weights
+    prob = om.Problem(reports=False)
+    prob.model.add_subsystem("s", HoverSizing(num_nodes=2, surrogate=str(model), kinematics_inputs=True,
+                                              domain_check="ignore"), promotes=["*"])
+    prob.setup(force_alloc_complex=True)
+    prob.set_val("mass", [0.01, 0.1], units="kg")
+    prob.set_val("aspect_ratio", [4.0, 3.0])
+    prob.set_val("reduced_frequency", [0.3, 0.4])
+    prob.set_val("pitch_amplitude", [40.0, 50.0], units="deg")
+    prob.set_val("delta", [1.5, 2.5])
+    prob.run_model()
+    assert np.all(prob.get_val("CL") > 0)
+    data = prob.check_totals(of=["Re", "R", "f"], wrt=["aspect_ratio", "pitch_amplitude", "delta"], method="cs",
+                             out_stream=None)
+    for key, d in data.items():
+        np.testing.assert_allclose(d["J_fwd"], d["J_fd"], rtol=1e-5, atol=1e-10, err_msg=str(key))   # Newton tolerance

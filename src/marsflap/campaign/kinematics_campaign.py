@@ -57,9 +57,9 @@ class Locations:
     reference_ladders: Path
 
 
-#: the mode whose fit ``export --install`` registers (the registered models carry no quasi-steady factor),
-#: so the one whose stopping test ends ``auto``
-INSTALLABLE_MODE = "ns"
+#: the modes whose fit ``export --install`` registers (the registered models carry no quasi-steady factor),
+#: so the ones whose stopping test ends ``auto``
+INSTALLABLE_MODES = ("ns", "ns-gp")
 
 
 def paths(where):
@@ -273,18 +273,21 @@ def cmd_cv(a, plan=None):
 
 
 def cmd_export(a):
-    """The latest ``ns`` fit (and the phase model) as a model directory with A in rad (``--to``, default
-    ``out/ns_kinematics/model``), or with ``--install`` as the registered 'navier-stokes-kinematics' (only
-    once the stopping test is met)."""
+    """The latest fit of ``--mode`` (ns or ns-gp) and the phase model as a model directory with A in rad (``--to``,
+    default ``out/ns_kinematics/model``), or with ``--install`` as the registered 'navier-stokes-kinematics'
+    (only once the stopping test is met)."""
     from marsflap.surrogate.registry import OPTIONAL_MODELS
     p = paths(a.where)
-    curve = [r for r in ads.read_learning_curve(p["curve"]) if r["mode"] == "ns"]
+    if a.mode not in INSTALLABLE_MODES:
+        raise SystemExit(f"export: --mode {a.mode} cannot be exported (a model directory carries no quasi-steady "
+                         f"factor); allowed: {', '.join(INSTALLABLE_MODES)}")
+    curve = [r for r in ads.read_learning_curve(p["curve"]) if r["mode"] == a.mode]
     if not curve:
-        raise SystemExit("export: no 'ns' fit on record yet; run the fit step first")
+        raise SystemExit(f"export: no '{a.mode}' fit on record yet; run the fit step first")
     latest = max(curve, key=lambda r: r["n_train"])
     to = OPTIONAL_MODELS["navier-stokes-kinematics"] if a.install else Path(a.to or a.where.out / "model")
     try:
-        labels = kx.export_model(p["models"], to, latest, require_stop=a.install)
+        labels = kx.export_model(p["models"], to, latest, require_stop=a.install, mode=a.mode)
     except ValueError as exc:
         raise SystemExit(str(exc)) from None
     print(f"exported to {to}: {labels['CL']}")
@@ -345,7 +348,7 @@ def campaign_status(plan, where):
     return {"budget": plan["budget"], "planned": kp.budget_used(plan), "roles": roles,
             "hours": sum(walls) / 3600.0, "median_case_s": statistics.median(walls) if walls else None,
             "learning_curve": curve, "latest": latest,
-            "stop_met": bool(latest.get(INSTALLABLE_MODE, {}).get("stop_met")),
+            "stop_met": any(latest.get(m, {}).get("stop_met") for m in INSTALLABLE_MODES),
             "transfer": json.loads(p["transfer"].read_text()) if p["transfer"].exists() else None}
 
 
@@ -375,13 +378,14 @@ def cmd_auto(a):
             print("stop time reached: the campaign resumes from its records with the same command")
             return 0
         results = cmd_fit(a, plan)
-        if results.get(INSTALLABLE_MODE, {}).get("stop_met"):      # only that fit can be exported
-            print(f"stopping test met by {INSTALLABLE_MODE}; the phase model follows")
+        met = [m for m, r in results.items() if r["stop_met"]]
+        if set(met) & set(INSTALLABLE_MODES):                   # only those fits can be exported
+            print(f"stopping test met by {', '.join(met)}; the phase model follows")
             cmd_phase(a, plan)
             return 0
-        if any(r["stop_met"] for r in results.values()):
-            print("stopping test met by " + ", ".join(m for m, r in results.items() if r["stop_met"])
-                  + f", not by {INSTALLABLE_MODE} (the one export installs): the campaign goes on")
+        if met:
+            print(f"stopping test met by {', '.join(met)}, not by {' or '.join(INSTALLABLE_MODES)} (the ones "
+                  "export installs): the campaign goes on")
         if not cmd_next(a, plan):
             print("no next batch (budget spent, or no candidate far enough from the planned cases) "
                   "without meeting the stopping test")
@@ -401,8 +405,9 @@ def parse_args(argv=None):
     ap.add_argument("--limit", type=int, default=None, help="run: at most this many train/test cases this call")
     ap.add_argument("--stop-at", default=None, help="HH:MM (UTC): start no new case after it")
     ap.add_argument("--retry-failed", action="store_true")
-    ap.add_argument("--modes", default="ns,qs-ratio", help="fit: modes to fit (ns, qs-ratio)")
-    ap.add_argument("--mode", default="ns", choices=kf.MODES, help="next: whose ensemble disagreement picks the batch")
+    ap.add_argument("--modes", default=",".join(kf.MODES), help=f"fit: modes to fit ({', '.join(kf.MODES)})")
+    ap.add_argument("--mode", default="ns", choices=kf.MODES,
+                    help="next: whose disagreement picks the batch; export: whose fit (ns or ns-gp)")
     ap.add_argument("--members", type=int, default=5)
     ap.add_argument("--adam-steps", type=int, default=1500)
     ap.add_argument("--lbfgs-steps", type=int, default=300)
@@ -439,9 +444,7 @@ def main(argv, where, commit=None):
     a = parse_args(argv)
     a.where, a.commit_fn = where, commit
     steps = {"plan": cmd_plan, "run": cmd_run, "fit": cmd_fit, "cv": cmd_cv, "phase": cmd_phase, "export": cmd_export,
-             "next": cmd_next,
-             "status": cmd_status,
-             "auto": cmd_auto}
+             "next": cmd_next, "status": cmd_status, "auto": cmd_auto}
     steps[a.step](a)
     return 0
 

@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from marsflap.surrogate.gaussian_process import GaussianProcessModel, load_surrogate
 from marsflap.surrogate.network import Ensemble
 
 from .kinematics_fit import OUTPUTS
@@ -28,34 +29,43 @@ from .kinematics_fit import OUTPUTS
 ANGLE_INPUT = "pitch_amplitude"
 
 
+def _in_radians(model, j):
+    """(x_shift, x_scale) of ``model`` (a network member or a Gaussian process) reading column ``j`` in rad."""
+    if model.log_inputs[j]:
+        raise ValueError(f"model of {ANGLE_INPUT} on a log scale: no exact change of unit")
+    shift, scale = model.x_shift.copy(), model.x_scale.copy()
+    shift[j] *= math.pi / 180.0
+    scale[j] *= math.pi / 180.0
+    return shift, scale
+
+
 def to_radians(ensemble):
-    """A copy of ``ensemble`` whose ``pitch_amplitude`` input is in rad (module docstring); the manifest's
-    training domain follows."""
+    """A copy of ``ensemble`` (network ensemble or Gaussian process) whose ``pitch_amplitude`` input is in
+    rad (module docstring: the input map is the same for both); the manifest's training domain follows."""
     j = ensemble.input_names.index(ANGLE_INPUT)
-    members = []
-    for m in ensemble.members:
-        if m.log_inputs[j]:
-            raise ValueError(f"network {ensemble.output_name!r} takes {ANGLE_INPUT} on a log scale: "
-                             "no exact change of unit")
-        shift, scale = m.x_shift.copy(), m.x_scale.copy()
-        shift[j] *= math.pi / 180.0
-        scale[j] *= math.pi / 180.0
-        members.append(type(m)(m.weights, m.biases, shift, scale, m.log_inputs, m.y_shift, m.y_scale,
-                               m.activation, m.log_output))
-    manifest = json.loads(json.dumps(ensemble.manifest))
+    if isinstance(ensemble, GaussianProcessModel):
+        gp = ensemble.with_input_map(*_in_radians(ensemble, j))
+        members, manifest = None, gp.manifest
+    else:
+        members = [type(m)(m.weights, m.biases, *_in_radians(m, j), m.log_inputs, m.y_shift, m.y_scale,
+                           m.activation, m.log_output) for m in ensemble.members]
+        manifest = json.loads(json.dumps(ensemble.manifest))
     dom = manifest.get("training_domain", {})
     if ANGLE_INPUT in dom:
         dom[ANGLE_INPUT] = [math.radians(v) for v in dom[ANGLE_INPUT]]
     manifest["input_units"] = {ANGLE_INPUT: "rad"}
+    if members is None:
+        gp.manifest = manifest
+        return gp
     return Ensemble(members, ensemble.input_names, ensemble.output_name, manifest)
 
 
-def export_model(models_dir, out_dir, latest, require_stop=False):
-    """Write the ``ns`` ensembles under ``models_dir`` (and its ``phase`` model, if fitted) into ``out_dir``
-    as a model directory; ``latest``: the learning-curve row of that fit (its held-out eq. 7 errors and
-    whether the stopping test was met).  Returns the labels written."""
+def export_model(models_dir, out_dir, latest, require_stop=False, mode="ns"):
+    """Write the ``mode`` models ('ns' ensembles or 'ns-gp' Gaussian processes) under ``models_dir`` (and its
+    ``phase`` model, if fitted) into ``out_dir`` as a model directory; ``latest``: the learning-curve row of
+    that fit (its held-out eq. 7 errors and whether the stopping test was met).  Returns the labels written."""
     if require_stop and not latest.get("stop_met"):
-        raise ValueError("install refused: the latest 'ns' fit has not met the stopping test (eq. 7 on the "
+        raise ValueError(f"install refused: the latest '{mode}' fit has not met the stopping test (eq. 7 on the "
                          "held-out cases); export it to a directory and select it by path meanwhile")
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -66,7 +76,7 @@ def export_model(models_dir, out_dir, latest, require_stop=False):
               f"{latest['CP_aero_pitch_max']:.2f} %")
     labels = {}
     for o in OUTPUTS:
-        ens = to_radians(Ensemble.load(Path(models_dir) / "ns" / o))
+        ens = to_radians(load_surrogate(Path(models_dir) / mode / o))
         base = ens.manifest.get("label") or (ens.manifest.get("trained_on", {}).get("source", {}).get("label", ""))
         ens.manifest["label"] = f"{base}; {status} ({errors}, {latest['n_train']} training cases)"
         ens.manifest["fidelity"] = "high"
@@ -79,7 +89,7 @@ def export_model(models_dir, out_dir, latest, require_stop=False):
             if f.name == "phase.json" or f.name.startswith("phase_pc"):
                 shutil.copy2(f, out_dir / f.name)
     (out_dir / "export.json").write_text(json.dumps({"status": status, "latest_fit": latest,
-                                                     "phase_model": (phase / "phase.json").exists(),
+                                                     "mode": mode, "phase_model": (phase / "phase.json").exists(),
                                                      "input_units": {ANGLE_INPUT: "rad"}}, indent=1) + "\n")
     return labels
 

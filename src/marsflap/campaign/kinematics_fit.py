@@ -15,7 +15,10 @@
   coefficients in log space as the shipped models); mode ``'qs-ratio'`` (multi-fidelity): the networks
   learn NS / QS, the ratio of the NS value to the quasi-steady blade-element model's
   (:func:`marsflap.physics.quasi_steady.evaluate` with the case's A and delta: the low-fidelity trend,
-  which carries the first-order dependence on A and delta), and predict QS x ratio.
+  which carries the first-order dependence on A and delta), and predict QS x ratio; mode ``'ns-gp'``: one
+  Gaussian process per output on ln of the NS values
+  (:func:`marsflap.surrogate.training.train_gaussian_process`), the regression for a smooth response at a
+  few hundred points, whose posterior std is its disagreement.
 * :func:`evaluate`: eq. 7 errors on the held-out cases (Pohly et al. 2021), the input of the stopping
   test and the learning curve.
 * :func:`cross_validate`: K-fold cross-validation of the networks' size and weight decay on the training
@@ -31,14 +34,14 @@ from pathlib import Path
 import numpy as np
 
 from marsflap.surrogate.dataset import Dataset
-from marsflap.surrogate.network import Ensemble
+from marsflap.surrogate.gaussian_process import load_surrogate
 
 from . import records as rec_mod
 from .adaptive_sampling import BOX, INPUT_NAMES, TARGETS
 from .database import RESULT_KEYS
 
 OUTPUTS = tuple(TARGETS)
-MODES = ("ns", "qs-ratio")
+MODES = ("ns", "qs-ratio", "ns-gp")
 #: outputs fitted in log space in mode 'ns' (as marsflap.surrogate.build.LOG_OUTPUTS); every ratio in 'qs-ratio'
 LOG_OUTPUTS = ("CP_aero_flap", "CP_aero_pitch")
 #: quasi-steady resolution (that of the shipped quasi-steady data set)
@@ -169,7 +172,7 @@ class KinematicsModel:
     def load(cls, directory, mode):
         d = Path(directory) / mode
         info = json.loads((d / "model.json").read_text())
-        return cls(mode, {o: Ensemble.load(d / o) for o in info["outputs"]}, info)
+        return cls(mode, {o: load_surrogate(d / o) for o in info["outputs"]}, info)
 
 
 #: the network settings of a fit unless cross-validation chose others: those of the shipped models
@@ -180,7 +183,7 @@ def fit(dataset, mode="ns", n_members=5, seed=0, adam_steps=1500, lbfgs_steps=30
     """Train one ensemble per output on the training cases of ``dataset`` (module docstring for the modes).
     ``settings``: {output: {'hidden', 'weight_decay'}} (:func:`cross_validate`'s choice), else
     :data:`DEFAULT_SETTINGS` for every output."""
-    from marsflap.surrogate.training import train_ensemble
+    from marsflap.surrogate.training import train_ensemble, train_gaussian_process
     if mode not in MODES:
         raise ValueError(f"mode = {mode!r} is unknown; allowed: {', '.join(MODES)}")
     if not dataset.split.get("test_case_ids"):
@@ -193,15 +196,20 @@ def fit(dataset, mode="ns", n_members=5, seed=0, adam_steps=1500, lbfgs_steps=30
                          {o: dataset.outputs[o] / qs[o] for o in outputs}, list(dataset.case_ids),
                          {**dataset.source, "fidelity": "NS / quasi-steady ratio (multi-fidelity)"},
                          dict(dataset.provenance), dict(dataset.split), dict(dataset.variables))
-    ensembles = {o: train_ensemble(fit_ds, o, input_names=INPUT_NAMES, n_members=n_members, seed=seed,
-                                   log_output=(mode == "qs-ratio" or o in LOG_OUTPUTS), adam_steps=adam_steps,
-                                   lbfgs_steps=lbfgs_steps, hidden=tuple(chosen[o]["hidden"]),
-                                   weight_decay=float(chosen[o]["weight_decay"]))
-                 for o in outputs}
+    if mode == "ns-gp":
+        ensembles = {o: train_gaussian_process(dataset, o, input_names=INPUT_NAMES, log_output=True) for o in outputs}
+        chosen = {o: {"hidden": [], "weight_decay": 0.0, "family": "gaussian-process"} for o in outputs}
+    else:
+        ensembles = {o: train_ensemble(fit_ds, o, input_names=INPUT_NAMES, n_members=n_members, seed=seed,
+                                       log_output=(mode == "qs-ratio" or o in LOG_OUTPUTS), adam_steps=adam_steps,
+                                       lbfgs_steps=lbfgs_steps, hidden=tuple(chosen[o]["hidden"]),
+                                       weight_decay=float(chosen[o]["weight_decay"]))
+                     for o in outputs}
     train, test = dataset.train_test()
     info = {"n_train": train.n_cases, "n_test": test.n_cases, "data_hash": dataset.manifest()["data_hash"],
             "n_members": n_members, "seed": seed, "adam_steps": adam_steps, "lbfgs_steps": lbfgs_steps,
-            "settings": {o: {"hidden": list(c["hidden"]), "weight_decay": c["weight_decay"]} for o, c in chosen.items()}}
+            "settings": {o: {"hidden": list(c["hidden"]), "weight_decay": c["weight_decay"],
+                             **{k: v for k, v in c.items() if k == "family"}} for o, c in chosen.items()}}
     return KinematicsModel(mode, ensembles, info)
 
 

@@ -80,6 +80,15 @@ ACTIVATIONS = {
 }
 
 
+def input_features(x, log_inputs, x_shift, x_scale):
+    """The models' input map: (feature (n, d), d feature / dx (n, d)) with feature = (g(x) - shift) / scale,
+    g = log10 on the ``log_inputs`` columns, the identity on the others."""
+    x = np.asarray(x)
+    feat = np.where(log_inputs, np.log10(np.where(log_inputs, x, 1.0)), x)
+    dfeat = np.where(log_inputs, 1.0 / (np.where(log_inputs, x, 1.0) * np.log(10.0)), 1.0)
+    return (feat - x_shift) / x_scale, dfeat / x_scale
+
+
 class MLP:
     """One trained member: affine input map, hidden tanh layers, linear output, output de-scaling
     (and exp of it when ``log_output``)."""
@@ -103,10 +112,7 @@ class MLP:
         return int(sum(w.size for w in self.weights) + sum(b.size for b in self.biases))
 
     def _features(self, x):
-        x = np.asarray(x)
-        feat = np.where(self.log_inputs, np.log10(np.where(self.log_inputs, x, 1.0)), x)
-        dfeat = np.where(self.log_inputs, 1.0 / (np.where(self.log_inputs, x, 1.0) * np.log(10.0)), 1.0)
-        return (feat - self.x_shift) / self.x_scale, dfeat / self.x_scale
+        return input_features(x, self.log_inputs, self.x_shift, self.x_scale)
 
     def predict(self, x, jacobian=False):
         """Prediction (n,) for inputs x (n, n_in); with ``jacobian`` also dy/dx (n, n_in)."""

@@ -9,7 +9,8 @@ import functools
 from pathlib import Path
 
 from ..physics.wing import R2_HAT, k_convention_factor
-from .network import Ensemble, ModelFileError  # noqa: F401  (ModelFileError: re-exported)
+from .gaussian_process import load_surrogate
+from .network import ModelFileError  # noqa: F401  (ModelFileError: re-exported)
 
 DATA_DIR = Path(__file__).with_name("data")
 
@@ -108,7 +109,7 @@ def missing_output_message(name, outputs, needed_by):
 
 @functools.lru_cache(maxsize=32)
 def _load_cached(directory, output, stamp):
-    return Ensemble.load(Path(directory) / output)
+    return load_surrogate(Path(directory) / output)
 
 
 def file_stamp(path):

@@ -100,6 +100,63 @@ def train_member(x, y, seed, hidden=(64, 64), log_inputs=(False, False, True), a
     return MLP(weights, biases, x_shift, x_scale, log_inputs, y_shift, y_scale, "tanh", log_output)
 
 
+def _check_inputs(dataset, input_names, k_convention, log_inputs):
+    """(k convention, log-input flags) of a fit of ``dataset`` over ``input_names`` (see :func:`train_ensemble`)."""
+    if k_convention is None:
+        k_convention = (dataset.source.get("kinematics") or {}).get("k_convention")
+    if "reduced_frequency" in input_names and k_convention not in network.K_CONVENTIONS:
+        raise ValueError(f"data set {dataset.name!r} does not say in which form of eq. 13 its reduced_frequency "
+                         f"is given (k_convention = {k_convention!r}; allowed: 'paper', 'consistent'); set "
+                         f"source['kinematics']['k_convention'] in its JSON manifest or pass k_convention")
+    if log_inputs is None:                         # Re (and delta) on a log scale, whatever the inputs
+        log_inputs = tuple(n in LOG_INPUTS for n in input_names)
+    if len(log_inputs) != len(input_names):
+        raise ValueError(f"log_inputs = {log_inputs!r} needs one flag per input ({', '.join(input_names)})")
+    return k_convention, tuple(log_inputs)
+
+
+def _training_cases(dataset, output, input_names):
+    train, test = dataset.train_test()
+    x_tr = train.input_matrix(list(input_names))
+    y_tr = train.outputs[output]
+    ok = np.isfinite(y_tr)
+    if not ok.any():
+        raise ValueError(f"data set {dataset.name!r} has no values of output {output!r} to train on")
+    return train, test, x_tr[ok], y_tr[ok]
+
+
+def _model_manifest(model, dataset, output, input_names, k_convention, architecture, x_tr, y_tr, test, extra):
+    """The manifest of a fitted model (network ensemble or Gaussian process): data, metrics, domain, k
+    convention and averaging window; ``extra`` adds family-specific keys."""
+    mean_tr, _ = model.predict(x_tr)
+    mean_te, std_te = model.predict(test.input_matrix(list(input_names)))
+    y_te = test.outputs[output]
+    manifest = dataset.manifest()
+    return {
+        "marsflap_version": __version__,
+        "created": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "architecture": architecture,
+        "trained_on": {"dataset": dataset.name, "data_hash": manifest["data_hash"],
+                       "source": dataset.source, "n_train": int(len(y_tr)), "n_test": test.n_cases,
+                       "split_seed": dataset.split.get("seed"),
+                       "test_case_ids": list(test.case_ids)},
+        "fidelity": dataset.source.get("fidelity", "unknown"),
+        "k_convention": k_convention,
+        "averaging": dataset.source.get("averaging", "not stated by the data set"),
+        "label": dataset.source.get("label", dataset.name),
+        "training_domain": {k: [float(np.min(dataset.inputs[k])), float(np.max(dataset.inputs[k]))]
+                            for k in input_names},
+        **extra,
+        "metrics": {
+            "test_eq7": eq7_errors(y_te, mean_te),
+            "train_eq7": eq7_errors(y_tr, mean_tr),
+            "test_mean_ensemble_std": float(np.mean(std_te)),
+            "paper_test_eq7": {"max_percent": 8.8, "min_percent": 0.14, "mean_percent": 2.5,
+                               "note": "Pohly et al. 2021, section 2.4.1, on their NS data"},
+        },
+    }
+
+
 def train_ensemble(dataset, output="CL", input_names=("aspect_ratio", "reduced_frequency", "Re"),
                    n_members=5, seed=0, hidden=(64, 64), progress=False, k_convention=None, **member_kwargs):
     """Train an ensemble on the training cases of ``dataset`` for ``output``; test on its held-out
@@ -109,63 +166,42 @@ def train_ensemble(dataset, output="CL", input_names=("aspect_ratio", "reduced_f
     ``k_convention``: 'paper' or 'consistent'; by default the data set's
     ``source['kinematics']['k_convention']``.  A data set with a reduced-frequency input that says
     neither is refused: the sizing loop maps its k onto the network's (same motion), so it must know."""
-    if k_convention is None:
-        k_convention = (dataset.source.get("kinematics") or {}).get("k_convention")
-    if "reduced_frequency" in input_names and k_convention not in network.K_CONVENTIONS:
-        raise ValueError(f"data set {dataset.name!r} does not say in which form of eq. 13 its reduced_frequency "
-                         f"is given (k_convention = {k_convention!r}; allowed: 'paper', 'consistent'); set "
-                         f"source['kinematics']['k_convention'] in its JSON manifest or pass k_convention")
-    if "log_inputs" not in member_kwargs:          # Re (and delta) on a log scale, whatever the inputs
-        member_kwargs["log_inputs"] = tuple(n in LOG_INPUTS for n in input_names)
-    if len(member_kwargs["log_inputs"]) != len(input_names):
-        raise ValueError(f"log_inputs = {member_kwargs['log_inputs']!r} needs one flag per input "
-                         f"({', '.join(input_names)})")
-    train, test = dataset.train_test()
-    x_tr = train.input_matrix(list(input_names))
-    y_tr = train.outputs[output]
-    ok = np.isfinite(y_tr)
-    if not ok.any():
-        raise ValueError(f"data set {dataset.name!r} has no values of output {output!r} to train on")
-    members = []
+    k_convention, member_kwargs["log_inputs"] = _check_inputs(dataset, input_names, k_convention,
+                                                              member_kwargs.get("log_inputs"))
+    _, test, x_tr, y_tr = _training_cases(dataset, output, input_names)
     seeds = [seed + i for i in range(n_members)]
     iterator = seeds
     if progress:
         from tqdm import tqdm
         iterator = tqdm(seeds, desc=f"training {output}", unit="member")
-    for s in iterator:
-        members.append(train_member(x_tr[ok], y_tr[ok], s, hidden=hidden, **member_kwargs))
+    members = [train_member(x_tr, y_tr, s, hidden=hidden, **member_kwargs) for s in iterator]
     ens = Ensemble(members, input_names, output)
-    x_te = test.input_matrix(list(input_names))
-    y_te = test.outputs[output]
-    mean_tr, _ = ens.predict(x_tr[ok])
-    mean_te, std_te = ens.predict(x_te)
-    manifest = dataset.manifest()
-    ens.manifest = {
-        "marsflap_version": __version__,
-        "created": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
-        "architecture": f"{len(input_names)}-" + "-".join(map(str, hidden)) + "-1",
-        "trained_on": {"dataset": dataset.name, "data_hash": manifest["data_hash"],
-                       "source": dataset.source, "n_train": int(ok.sum()), "n_test": test.n_cases,
-                       "split_seed": dataset.split.get("seed"),
-                       "test_case_ids": list(test.case_ids)},
-        "fidelity": dataset.source.get("fidelity", "unknown"),
-        "k_convention": k_convention,
-        "averaging": dataset.source.get("averaging", "not stated by the data set"),
-        "label": dataset.source.get("label", dataset.name),
-        "training_domain": {k: [float(np.min(dataset.inputs[k])), float(np.max(dataset.inputs[k]))]
-                            for k in input_names},
-        "member_seeds": seeds,
-        "metrics": {
-            "test_eq7": eq7_errors(y_te, mean_te),
-            "train_eq7": eq7_errors(y_tr[ok], mean_tr),
-            "test_mean_ensemble_std": float(np.mean(std_te)),
-            "paper_test_eq7": {"max_percent": 8.8, "min_percent": 0.14, "mean_percent": 2.5,
-                               "note": "Pohly et al. 2021, section 2.4.1, on their NS data"},
-        },
-        "hyperparameters": {"hidden": list(hidden), "activation": "tanh", **{
-            k: v for k, v in member_kwargs.items() if k != "log_inputs"}},
-    }
+    ens.manifest = _model_manifest(
+        ens, dataset, output, input_names, k_convention,
+        f"{len(input_names)}-" + "-".join(map(str, hidden)) + "-1", x_tr, y_tr, test,
+        {"member_seeds": seeds,
+         "hyperparameters": {"hidden": list(hidden), "activation": "tanh",
+                             **{k: v for k, v in member_kwargs.items() if k != "log_inputs"}}})
     return ens
+
+
+def train_gaussian_process(dataset, output="CL", input_names=("aspect_ratio", "reduced_frequency", "Re"),
+                           log_output=False, k_convention=None, log_inputs=None):
+    """A :class:`~marsflap.surrogate.gaussian_process.GaussianProcessModel` of ``output`` on the training
+    cases of ``dataset`` (hyperparameters by marginal likelihood; no torch), tested on its held-out cases,
+    with the manifest of :func:`train_ensemble`."""
+    from .gaussian_process import GaussianProcessModel
+    k_convention, log_inputs = _check_inputs(dataset, input_names, k_convention, log_inputs)
+    _, test, x_tr, y_tr = _training_cases(dataset, output, input_names)
+    gp = GaussianProcessModel.fit(x_tr, y_tr, list(input_names), output, log_inputs, log_output)
+    gp.manifest = _model_manifest(
+        gp, dataset, output, input_names, k_convention, f"Gaussian process (Matern 5/2, ARD) on {len(y_tr)} cases",
+        x_tr, y_tr, test,
+        {"family": "gaussian-process",
+         "hyperparameters": {"length_scales": gp.length_scales.tolist(), "signal_std": gp.signal_std,
+                             "noise_std": gp.noise_std, "log_output": bool(log_output),
+                             "log_inputs": list(map(bool, log_inputs))}})
+    return gp
 
 
 def weights_fingerprint(ensemble):
