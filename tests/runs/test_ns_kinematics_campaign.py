@@ -252,3 +252,24 @@ def test_gaussian_process_fit_exports_and_sizes_with_exact_totals(campaign, tmp_
                              out_stream=None)
     for key, d in data.items():
         np.testing.assert_allclose(d["J_fwd"], d["J_fd"], rtol=1e-5, atol=1e-10, err_msg=str(key))   # Newton tolerance
+
+
+def test_gp_picks_a_batch_and_past_curve_points_leave_the_models_alone(campaign, tmp_path):
+    """next --mode ns-gp scores by the GP's posterior std; fit --upto-batch 0 adds the learning-curve point
+    of the start set after the fact without touching the saved model, the data set or the fit summary."""
+    campaign.main(["plan", "--n-start", "12", "--n-test", "4"])
+    campaign.main(["run", "--roles", "train,test", "--no-progress"])
+    campaign.main(["next", "--mode", "ns-gp", "--batch-size", "2", "--n-candidates", "64", "--no-v2-slice"])
+    plan = kp.read_plan(tmp_path / "results" / "plan.json")
+    assert sorted(c["why"].split(":")[0] for c in plan["cases"] if c["batch"] == 1) == ["adaptive", "space-filling"]
+    campaign.main(["run", "--roles", "train,test", "--no-progress"])
+    campaign.main(["fit", "--modes", "ns-gp", "--no-v2-slice"])
+    saved = (tmp_path / "out" / "models" / "ns-gp" / "model.json").read_text()
+    summary = (tmp_path / "results" / "fit_summary.json").read_text()
+    data = {p.name: p.read_bytes() for p in (tmp_path / "results" / "dataset").iterdir()}
+    campaign.main(["fit", "--modes", "ns-gp", "--no-v2-slice", "--upto-batch", "0"])
+    rows = json.loads((tmp_path / "results" / "learning_curve.json").read_text())["rows"]
+    assert sorted((r["n_campaign_train"], r["cases_run"]) for r in rows if r["mode"] == "ns-gp") == [(12, 16), (14, 18)]
+    assert (tmp_path / "out" / "models" / "ns-gp" / "model.json").read_text() == saved
+    assert (tmp_path / "results" / "fit_summary.json").read_text() == summary
+    assert {p.name: p.read_bytes() for p in (tmp_path / "results" / "dataset").iterdir()} == data

@@ -66,10 +66,9 @@ def paths(where):
     """The campaign's files and folders under ``where`` (:class:`Locations`)."""
     w = where
     return {"plan": w.results / "plan.json", "cases": w.results / "cases", "ladders": w.results / "ladders",
-            "curve": w.results / "learning_curve.json", "fit": w.results / "fit_summary.json",
-            "transfer": w.results / "correction_transfer.json",
-            "phase_fit": w.results / "phase_fit.json", "cv": w.results / "cv.json", "models": w.out / "models",
-            "runs": w.out / "cases"}
+            "curve": w.results / "learning_curve.json", "fit": w.results / "fit_summary.json", "cv": w.results / "cv.json",
+            "transfer": w.results / "correction_transfer.json", "phase_fit": w.results / "phase_fit.json",
+            "models": w.out / "models", "runs": w.out / "cases"}
 
 
 def _commit(a, items, msg):
@@ -136,21 +135,8 @@ def write_transfer(a, plan):
         return None
     if not out["ladders"]:
         return None
-    lines = ["# Mesh correction at other (A, delta): ladders against the paper's kinematics", "",
-             f"Reference ladder `{out['reference']}` (A 45 deg, delta 2); r = target / medium from the same levels.",
-             "", "| ladder | quantity | r | r at 45 deg / 2 | difference | its uncertainty | fine/medium | "
-             "reference fine/medium | r(AR, k, Re) fitted |", "|---|---|---|---|---|---|---|---|---|"]
-    for lad in out["ladders"]:
-        for q, e in lad["quantities"].items():
-            if e is None:
-                lines.append(f"| {lad['study']} | {q} | incomplete | | | | | | |")
-                continue
-            lines.append(f"| {lad['study']} | {q} | {e['r']:.4f} | {e['r_reference']:.4f} | {e['difference']:+.4f} | "
-                         f"{e['u_difference']:.4f} | {e['fine_over_medium']:.4f} | {e['fine_over_medium_reference']:.4f} "
-                         f"| {e.get('r_model', float('nan')):.4f} |")
-        lines.append(f"| {lad['study']} | **transfers** | {lad['transfers']} | | | | | | |")
     p["transfer"].write_text(json.dumps(out, indent=1) + "\n")
-    p["transfer"].with_suffix(".md").write_text("\n".join(lines) + "\n")
+    p["transfer"].with_suffix(".md").write_text(kf.correction_transfer_markdown(out))
     _commit(a, [p["transfer"], p["transfer"].with_suffix(".md")], "NS kinematics: mesh-correction transfer check")
     return out
 
@@ -159,6 +145,9 @@ def _fit_inputs(a, plan):
     """The records a fit uses (the campaign's cases, and the v2 slice unless ``--no-v2-slice``), the number
     of v2 slice records, the held-out case ids and the mesh correction (a path or None)."""
     records = rec_mod.read_records(paths(a.where)["cases"])
+    if getattr(a, "upto_batch", None) is not None:   # the cases planned up to that batch: a past curve point
+        batch = {c["case_id"]: c["batch"] for c in plan["cases"]}
+        records = {k: r for k, r in records.items() if batch.get(k, 0) <= a.upto_batch}
     n_slice = 0
     v2 = a.where.v2_records
     if not a.no_v2_slice and v2.is_dir():
@@ -174,7 +163,7 @@ def _fit_inputs(a, plan):
 def build_dataset(a, plan):
     records, n_slice, test_ids, correction = _fit_inputs(a, plan)
     ds = kf.campaign_dataset(records, test_ids, correction=correction)
-    return ds, n_slice, sum(r["status"] == "done" for r in rec_mod.read_records(paths(a.where)["cases"]).values())
+    return ds, n_slice, sum(r["status"] == "done" for r in records.values()) - n_slice
 
 
 def cmd_phase(a, plan=None):
@@ -206,7 +195,8 @@ def cmd_fit(a, plan=None):
     p = paths(a.where)
     plan = plan or kp.read_plan(p["plan"])
     ds, n_slice, n_run = build_dataset(a, plan)
-    ds.save(a.where.results / "dataset")
+    if a.upto_batch is None:
+        ds.save(a.where.results / "dataset")
     n_test = len(ds.split["test_case_ids"])
     results = {}
     chosen = fit_settings(p["cv"])
@@ -214,7 +204,8 @@ def cmd_fit(a, plan=None):
         t0 = time.time()
         model = kf.fit(ds, mode, n_members=a.members, seed=0, adam_steps=a.adam_steps, lbfgs_steps=a.lbfgs_steps,
                        settings=chosen.get(mode))
-        model.save(p["models"])
+        if a.upto_batch is None:
+            model.save(p["models"])
         metrics, test_std = kf.evaluate(model, ds)
         met, reasons = ads.stop_test(metrics)
         slice_check = kf.paper_slice_check(model)
@@ -231,7 +222,8 @@ def cmd_fit(a, plan=None):
         print(f"  at A 45 deg / delta 2 against {slice_check['reference']}: " + ", ".join(
             f"{o} max {c['max_percent']:.2f} % mean {c['mean_percent']:.2f} %" for o, c in slice_check["outputs"].items()),
             flush=True)
-    p["fit"].write_text(json.dumps({"n_cases": ds.n_cases, "n_slice": n_slice, "modes": results}, indent=1) + "\n")
+    if a.upto_batch is None:
+        p["fit"].write_text(json.dumps({"n_cases": ds.n_cases, "n_slice": n_slice, "modes": results}, indent=1) + "\n")
     _commit(a, [p["curve"], p["curve"].with_suffix(".csv"), p["fit"], a.where.results / "dataset"],
             f"NS kinematics: fit on {ds.n_cases - n_test} cases, " + ", ".join(
                 f"{m} CL max {r['metrics']['CL']['max_percent']:.2f} %" for m, r in results.items()))
@@ -413,6 +405,8 @@ def parse_args(argv=None):
     ap.add_argument("--lbfgs-steps", type=int, default=300)
     ap.add_argument("--no-v2-slice", action="store_true", help="fit: leave out the 125 v2 records (A 45 deg, delta 2)")
     ap.add_argument("--correction", default=None, help="fit: mesh correction.json (default: the v3 one), or 'none'")
+    ap.add_argument("--upto-batch", type=int, default=None, help="fit: only the cases of batches <= this (the "
+                    "learning curve after the fact; no model or fit summary is written)")
     ap.add_argument("--cv-folds", type=int, default=4, help="cv: folds of the training cases")
     ap.add_argument("--cv-members", type=int, default=2, help="cv: ensemble members per fold fit")
     ap.add_argument("--batch-size", type=int, default=16)

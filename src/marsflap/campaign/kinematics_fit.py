@@ -345,3 +345,21 @@ def correction_transfer(ladder_root, reference_root, reference_study, levels=("m
         row["transfers"] = ok
         out.append(row)
     return {"reference": reference_study, "ladders": out}
+
+
+def correction_transfer_markdown(out):
+    """The table of a :func:`correction_transfer` result (``correction_transfer.md``)."""
+    lines = ["# Mesh correction at other (A, delta): ladders against the paper's kinematics", "",
+             f"Reference ladder `{out['reference']}` (A 45 deg, delta 2); r = target / medium from the same levels.",
+             "", "| ladder | quantity | r | r at 45 deg / 2 | difference | its uncertainty | fine/medium | "
+             "reference fine/medium | r(AR, k, Re) fitted |", "|---|---|---|---|---|---|---|---|---|"]
+    for lad in out["ladders"]:
+        for q, e in lad["quantities"].items():
+            if e is None:
+                lines.append(f"| {lad['study']} | {q} | incomplete | | | | | | |")
+                continue
+            lines.append(f"| {lad['study']} | {q} | {e['r']:.4f} | {e['r_reference']:.4f} | {e['difference']:+.4f} | "
+                         f"{e['u_difference']:.4f} | {e['fine_over_medium']:.4f} | {e['fine_over_medium_reference']:.4f} "
+                         f"| {e.get('r_model', float('nan')):.4f} |")
+        lines.append(f"| {lad['study']} | **transfers** | {lad['transfers']} | | | | | | |")
+    return "\n".join(lines) + "\n"
