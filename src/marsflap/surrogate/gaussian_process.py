@@ -231,7 +231,8 @@ def _read_manifest(json_path):
     except FileNotFoundError:
         raise ModelFileError(f"{json_path}: model manifest is missing") from None
     except (OSError, UnicodeDecodeError, ValueError) as err:
-        raise ModelFileError(f"{json_path}: model manifest is not readable JSON ({type(err).__name__}: {err})") from None
+        raise ModelFileError(f"{json_path}: model manifest is not readable JSON ({type(err).__name__}: {err}); "
+                             "restore or refit the model") from None
     if not isinstance(manifest, dict):
         raise ModelFileError(f"{json_path}: model manifest is not a JSON object")
     return manifest
@@ -241,7 +242,8 @@ def load_surrogate(path):
     """The model saved at ``path`` (``<path>.json`` + ``.npz``): a :class:`GaussianProcessModel` where the
     manifest's family says so, else a network :class:`~marsflap.surrogate.network.Ensemble`."""
     path = Path(path)
-    json_path = path.with_suffix(".json")
-    if json_path.is_file() and _read_manifest(json_path).get("family") == FAMILY:
-        return GaussianProcessModel.load(path)
-    return Ensemble.load(path)
+    try:
+        family = _read_manifest(path.with_suffix(".json")).get("family")
+    except ModelFileError:               # Ensemble.load names what is wrong with the file
+        family = None
+    return GaussianProcessModel.load(path) if family == FAMILY else Ensemble.load(path)
