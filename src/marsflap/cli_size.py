@@ -41,7 +41,7 @@ DOMAIN_HINT = ("Set domain_check='warn' to accept extrapolation.",
 def _size(args):
     import openmdao.api as om
     from .api import size_design
-    from .surrogate.registry import DEFAULT_MODEL, describe
+    from .surrogate.registry import DEFAULT_MODEL, describe, spread_label
     power = _has_power_model()
     power_missing = None
     phase_model_name = args.phase_surrogate or args.power_surrogate or args.surrogate     # eq16-18's moments
@@ -90,6 +90,7 @@ def _size(args):
     record["out_of_training_domain"] = bool(res["out_of_domain"][0])
     record["newton_iterations"] = int(res["newton_iterations"])
     record["surrogate"] = describe(args.surrogate)
+    record["CL_spread_label"] = spread_label(args.surrogate)
     _size_bands(record, res, args.lift_margin)
     if power_missing:
         record["power_not_computed"] = power_missing
@@ -146,7 +147,7 @@ def format_table(record):
             ("atmosphere", record["atmosphere"]),
             ("Reynolds number Re", f"{record['Re']:.5g}" + _band(record, "Re")),
             ("mean lift coefficient <CL>", f"{record['CL']:.4f}" + _band(record, "CL")),
-            ("<CL> ensemble spread (network disagreement)", f"{record['CL_std']:.1e}"),
+            (f"<CL> {record.get('CL_spread_label', 'ensemble spread (network disagreement)')}", f"{record['CL_std']:.1e}"),
             ("wing span R", f"{record['R_m'] * 100:.4g} cm" + _band(record, "R_m", 100, "cm")),
             ("mean chord c", f"{record['c_m'] * 100:.4g} cm" + _band(record, "c_m", 100, "cm")),
             ("wing area S (one wing)", f"{record['S_m2'] * 1e4:.4g} cm^2" + _band(record, "S_m2", 1e4, "cm^2")),

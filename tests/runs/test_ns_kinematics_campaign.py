@@ -213,7 +213,7 @@ def test_export_turns_A_into_radians_exactly_and_sizing_runs_on_the_directory(ca
     assert np.isfinite(prob.get_val("P_total")).all() and prob.get_val("CL")[0] > 0
 
 
-def test_gaussian_process_fit_exports_and_sizes_with_exact_totals(campaign, tmp_path):
+def test_gaussian_process_fit_exports_and_sizes_with_exact_totals(campaign, tmp_path, capsys):
     """mode ns-gp: fitted, exported with A in rad exactly, and the directory sizes a vehicle whose totals
     through the Newton loop (d<CL>/dA, d/d delta from the GP's own Jacobian) match finite differences;
     qs-ratio cannot be exported."""
@@ -252,6 +252,14 @@ def test_gaussian_process_fit_exports_and_sizes_with_exact_totals(campaign, tmp_
                              out_stream=None)
     for key, d in data.items():
         np.testing.assert_allclose(d["J_fwd"], d["J_fd"], rtol=1e-5, atol=1e-10, err_msg=str(key))   # Newton tolerance
+    # the CLI names the GP's spread for what it is, in the table and in the bands' sources
+    from marsflap.cli import main
+    capsys.readouterr()
+    assert main(["size", "--mass", "10g", "--surrogate", str(model), "--pitch-amplitude", "40deg", "--delta", "1.5",
+                 "--power-model", "upper-bound", "--domain-check", "ignore", "--json"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert rec["CL_spread_label"] == "posterior std (Gaussian process)"
+    assert "posterior std (Gaussian process)" in rec["bands"]["R_m"]["source"]
 
 
 def test_gp_picks_a_batch_and_past_curve_points_leave_the_models_alone(campaign, tmp_path):

@@ -58,10 +58,12 @@ NOT_IN_BAND = ("a precision band: the NS set-up's accuracy against a published c
 DATA_PRECISION = ("data precision (the error the model's data state: for mesh-corrected NS data their combined "
                   "rms error against finer meshes, for the low-fidelity quasi-steady models their rms difference "
                   "to the NS data; taken as the band half-width)")
+#: the model spread in the method texts (a Gaussian process's is its posterior std, registry.SPREAD_LABELS)
+SPREAD = "ensemble spread (network disagreement; a Gaussian process's posterior std)"
 #: how the bands are computed, for tables and JSON
 METHOD = ("linearised: OpenMDAO analytic total derivatives through the Newton loop(s) of each number with "
           "respect to multiplicative error factors on <CL> (in the lift balance) and on the aerodynamic power "
-          "of each axis; coefficient errors = " + DATA_PRECISION + " and ensemble spread (network disagreement), root-sum-square; the three coefficients' "
+          "of each axis; coefficient errors = " + DATA_PRECISION + " and " + SPREAD + ", root-sum-square; the three coefficients' "
           "errors combined root-sum-square; " + NOT_IN_BAND)
 
 #: outputs of the sizing loop that carry a band: size_design key -> (promoted name, units)
@@ -136,14 +138,15 @@ def coefficient_errors(accuracy, spread):
     return {q: np.sqrt(accuracy.get(q, 0.0) ** 2 + np.asarray(s) ** 2) for q, s in spread.items()}
 
 
-def error_sources(accuracy, spread, stated=None, i=0):
+def error_sources(accuracy, spread, stated=None, i=0, spread_label=registry.SPREAD_LABELS["network"]):
     """{quantity: {'data_precision', 'ensemble_spread', 'combined', 'precision_stated'}} of design ``i``,
     relative errors, and a text per quantity (:func:`source_text`)."""
     out = {}
     for q, s in spread.items():
         e_d, e_s = float(accuracy.get(q, 0.0)), float(np.ravel(s)[i])
         basis = (stated or {}).get(q, e_d > 0)
-        out[q] = {"data_precision": e_d, "ensemble_spread": e_s, "combined": math.hypot(e_d, e_s),
+        out[q] = {"data_precision": e_d, "ensemble_spread": e_s, "spread_label": spread_label,
+                  "combined": math.hypot(e_d, e_s),
                   "precision_stated": bool(basis),
                   "precision_basis": basis if isinstance(basis, str) else (registry.CORRECTED_NS_BASIS if basis else None)}
     return out
@@ -156,7 +159,8 @@ def source_text(q, src):
     basis = src.get("precision_basis") or registry.CORRECTED_NS_BASIS
     data = (f"data precision {100 * src['data_precision']:.1f} % ({basis})" if src["precision_stated"]
             else "no data precision stated by the model")
-    return (f"{label}: {data} + ensemble spread (network disagreement) {100 * src['ensemble_spread']:.2g} % "
+    spread = src.get("spread_label", registry.SPREAD_LABELS["network"])
+    return (f"{label}: {data} + {spread} {100 * src['ensemble_spread']:.2g} % "
             f"-> {100 * src['combined']:.3g} % (root-sum-square)")
 
 
@@ -214,7 +218,7 @@ def coefficient_band(value, src):
     """The band of a coefficient itself (<CL> at the design): +- its combined error (no propagation)."""
     pm = abs(value) * src["combined"]
     short = (f"data precision {100 * src['data_precision']:.1f} % + " if src["precision_stated"] else "") + \
-        f"ensemble spread {100 * src['ensemble_spread']:.2g} %"
+        f"{src.get('spread_label', 'ensemble spread').split(' (')[0]} {100 * src['ensemble_spread']:.2g} %"
     return {"low": value - pm, "high": value + pm, "plus_minus": pm, "relative": src["combined"],
             "from": [short], "contributions": {}, "source": source_text("CL", src)}
 
@@ -334,13 +338,14 @@ def design_bands(prob, outputs, surrogate="default", power_surrogate=None):
     errors = coefficient_errors(acc, spread)
     bands = propagate(prob, outputs, errors)
     n = len(np.ravel(next(iter(spread.values()))))
-    return bands, [error_sources(acc, spread, stated, i) for i in range(n)]
+    label = registry.spread_label(surrogate)
+    return bands, [error_sources(acc, spread, stated, i, label) for i in range(n)]
 
 
 #: how mission bands are computed, for tables and JSON
 MISSION_METHOD = ("band ends by direct re-solves of the mission (both Newton loops) at each coefficient's error "
                   "factor 1 -/+ e (the mass spiral is far from linear in <CL>), the coefficients' shifts combined "
-                  "root-sum-square per side; coefficient errors = " + DATA_PRECISION + " and ensemble spread (network disagreement), root-sum-square; "
+                  "root-sum-square per side; coefficient errors = " + DATA_PRECISION + " and " + SPREAD + ", root-sum-square; "
                   "'linearised_plus_minus': the first-order band from OpenMDAO analytic totals, for comparison; "
                   + NOT_IN_BAND)
 
@@ -356,7 +361,7 @@ def mission_bands(prob, report, outputs=None):
     acc, stated = stated_precision(_mission_surrogate(prob)), precision_stated(_mission_surrogate(prob))
     spread = ensemble_spread(prob)
     errors = coefficient_errors(acc, spread)
-    sources = error_sources(acc, spread, stated, 0)
+    sources = error_sources(acc, spread, stated, 0, registry.spread_label(_mission_surrogate(prob)))
     lin = propagate(prob, outputs, errors)
     ends = mission_band_ends(prob, outputs, {q: np.ravel(e)[:1] for q, e in errors.items()})
     bands = {}

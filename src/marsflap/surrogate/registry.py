@@ -274,6 +274,16 @@ def precision_basis(name="default"):
     return CORRECTED_NS_BASIS if stated_precision(name) else None
 
 
+#: what the spread of a model's <CL> is, by its family (a network ensemble unless the manifest says otherwise)
+SPREAD_LABELS = {"network": "ensemble spread (network disagreement)",
+                 "gaussian-process": "posterior std (Gaussian process)"}
+
+
+def spread_label(name="default"):
+    """What model ``name``'s <CL> spread is (:data:`SPREAD_LABELS`), for tables and band sources."""
+    return SPREAD_LABELS.get(load_ensemble(name, "CL").manifest.get("family", "network"), SPREAD_LABELS["network"])
+
+
 def describe(name="default"):
     """A one-line label of the model's provenance (fidelity included, the measured accuracy of its
     data where :data:`KNOWN_ACCURACY` or its mesh correction has it, and for NS data the set-up's
