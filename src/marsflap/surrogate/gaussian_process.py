@@ -42,7 +42,8 @@ import numpy as np
 from scipy.linalg import cho_factor, cho_solve, solve_triangular
 from scipy.optimize import minimize
 
-from .network import Ensemble, ModelFileError, input_features, manifest_k_convention
+from .network import (Ensemble, ModelFileError, input_features, manifest_k_convention, normalised_training_data,
+                      read_manifest)
 
 FAMILY = "gaussian-process"
 #: predictions are made in blocks of this many points (the kernel derivatives are (block, n_train, d))
@@ -114,19 +115,8 @@ class GaussianProcessModel(Ensemble):
     @classmethod
     def fit(cls, x, y, input_names, output_name, log_inputs, log_output=False, manifest=None):
         """The GP of targets ``y`` (n,) at inputs ``x`` (n, d), hyperparameters by marginal likelihood."""
-        x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
-        if log_output:
-            if np.any(~(y > 0)):
-                raise ValueError(f"log_output needs positive targets; got min {np.min(y)!r}")
-            y = np.log(y)
+        z, t, x_shift, x_scale, y_shift, y_scale = normalised_training_data(x, y, log_inputs, log_output)
         log_inputs = np.asarray(log_inputs, dtype=bool)
-        feat = np.where(log_inputs, np.log10(np.where(log_inputs, x, 1.0)), x)
-        x_shift = 0.5 * (feat.max(axis=0) + feat.min(axis=0))
-        x_scale = 0.5 * (feat.max(axis=0) - feat.min(axis=0))
-        x_scale[x_scale == 0] = 1.0
-        z = (feat - x_shift) / x_scale
-        y_shift, y_scale = float(y.mean()), float(y.std() or 1.0)
-        t = (y - y_shift) / y_scale
         ls, sf, sn = fit_hyperparameters(z, t)
         K = matern52(z, z, ls, sf)[0] + (sn ** 2 + 1e-10) * np.eye(len(z))
         c = cho_factor(K, lower=True)
@@ -205,7 +195,7 @@ class GaussianProcessModel(Ensemble):
         """Read a saved GP; :class:`ModelFileError`, naming the file, when it is missing, corrupt or does not
         match its manifest's weights_hash."""
         path = Path(path)
-        manifest = _read_manifest(path.with_suffix(".json"))
+        manifest = read_manifest(path.with_suffix(".json"))
         npz = path.with_suffix(".npz")
         try:
             with np.load(npz, allow_pickle=False) as z:
@@ -225,25 +215,12 @@ class GaussianProcessModel(Ensemble):
         return model
 
 
-def _read_manifest(json_path):
-    try:
-        manifest = json.loads(json_path.read_text())
-    except FileNotFoundError:
-        raise ModelFileError(f"{json_path}: model manifest is missing") from None
-    except (OSError, UnicodeDecodeError, ValueError) as err:
-        raise ModelFileError(f"{json_path}: model manifest is not readable JSON ({type(err).__name__}: {err}); "
-                             "restore or refit the model") from None
-    if not isinstance(manifest, dict):
-        raise ModelFileError(f"{json_path}: model manifest is not a JSON object")
-    return manifest
-
-
 def load_surrogate(path):
     """The model saved at ``path`` (``<path>.json`` + ``.npz``): a :class:`GaussianProcessModel` where the
     manifest's family says so, else a network :class:`~marsflap.surrogate.network.Ensemble`."""
     path = Path(path)
     try:
-        family = _read_manifest(path.with_suffix(".json")).get("family")
+        family = read_manifest(path.with_suffix(".json")).get("family")
     except ModelFileError:               # Ensemble.load names what is wrong with the file
         family = None
     return GaussianProcessModel.load(path) if family == FAMILY else Ensemble.load(path)

@@ -89,6 +89,39 @@ def input_features(x, log_inputs, x_shift, x_scale):
     return (feat - x_shift) / x_scale, dfeat / x_scale
 
 
+def normalised_training_data(x, y, log_inputs, log_output=False):
+    """The models' training scaling: (z, t, x_shift, x_scale, y_shift, y_scale) with z the
+    :func:`input_features` over the data's range ([-1, 1] per input) and t the standardised output
+    (ln y first with ``log_output``; y must then be positive)."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    if log_output:
+        if np.any(~(y > 0)):
+            raise ValueError(f"log_output needs positive targets; got min {np.min(y)!r}")
+        y = np.log(y)
+    log_inputs = np.asarray(log_inputs, dtype=bool)
+    feat = np.where(log_inputs, np.log10(np.where(log_inputs, x, 1.0)), x)
+    x_shift = 0.5 * (feat.max(axis=0) + feat.min(axis=0))
+    x_scale = 0.5 * (feat.max(axis=0) - feat.min(axis=0))
+    x_scale[x_scale == 0] = 1.0
+    y_shift, y_scale = float(y.mean()), float(y.std() or 1.0)
+    return (feat - x_shift) / x_scale, (y - y_shift) / y_scale, x_shift, x_scale, y_shift, y_scale
+
+
+def read_manifest(json_path):
+    """A model's JSON manifest (a dict); :class:`ModelFileError`, naming the file, when it is missing or
+    not a readable JSON object."""
+    try:
+        manifest = json.loads(Path(json_path).read_text())
+    except FileNotFoundError:
+        raise ModelFileError(f"{json_path}: model manifest is missing") from None
+    except (OSError, UnicodeDecodeError, ValueError) as err:
+        raise ModelFileError(f"{json_path}: model manifest is not readable JSON "
+                             f"({type(err).__name__}: {err}); restore or retrain the model") from None
+    if not isinstance(manifest, dict):
+        raise ModelFileError(f"{json_path}: model manifest is not a JSON object")
+    return manifest
+
+
 class MLP:
     """One trained member: affine input map, hidden tanh layers, linear output, output de-scaling
     (and exp of it when ``log_output``)."""
@@ -230,15 +263,7 @@ class Ensemble:
         weights do not match the manifest's ``weights_hash``."""
         path = Path(path)
         json_path, npz_path = path.with_suffix(".json"), path.with_suffix(".npz")
-        try:
-            manifest = json.loads(json_path.read_text())
-        except FileNotFoundError:
-            raise ModelFileError(f"{json_path}: model manifest is missing") from None
-        except (OSError, UnicodeDecodeError, ValueError) as err:
-            raise ModelFileError(f"{json_path}: model manifest is not readable JSON "
-                                 f"({type(err).__name__}: {err}); restore or retrain the model") from None
-        if not isinstance(manifest, dict):
-            raise ModelFileError(f"{json_path}: model manifest is not a JSON object")
+        manifest = read_manifest(json_path)
         missing = [k for k in REQUIRED_MANIFEST_KEYS if k not in manifest]
         if missing:
             raise ModelFileError(f"{json_path}: model manifest lacks {', '.join(missing)}; "

@@ -47,20 +47,10 @@ def train_member(x, y, seed, hidden=(64, 64), log_inputs=(False, False, True), a
     torch = _require_torch()
     torch.set_num_threads(threads)
     torch.manual_seed(seed)
-    x = np.asarray(x, dtype=float)
-    y = np.asarray(y, dtype=float)
-    if log_output:
-        if np.any(~(y > 0)):
-            raise ValueError(f"log_output needs positive targets; got min {np.min(y)!r}")
-        y = np.log(y)
+    z, t, x_shift, x_scale, y_shift, y_scale = network.normalised_training_data(x, y, log_inputs, log_output)
     log_inputs = np.asarray(log_inputs, dtype=bool)
-    feat = np.where(log_inputs, np.log10(np.where(log_inputs, x, 1.0)), x)
-    x_shift = 0.5 * (feat.max(axis=0) + feat.min(axis=0))
-    x_scale = 0.5 * (feat.max(axis=0) - feat.min(axis=0))
-    x_scale[x_scale == 0] = 1.0
-    y_shift, y_scale = float(y.mean()), float(y.std() or 1.0)
-    X = torch.tensor((feat - x_shift) / x_scale, dtype=torch.float64)
-    Y = torch.tensor(((y - y_shift) / y_scale)[:, None], dtype=torch.float64)
+    X = torch.tensor(z, dtype=torch.float64)
+    Y = torch.tensor(t[:, None], dtype=torch.float64)
 
     sizes = [x.shape[1], *hidden, 1]
     layers = []
