@@ -48,6 +48,8 @@ from .network import (Ensemble, ModelFileError, input_features, manifest_k_conve
 FAMILY = "gaussian-process"
 #: predictions are made in blocks of this many points (the kernel derivatives are (block, n_train, d))
 PREDICT_BLOCK = 2048
+#: smallest posterior variance (standardised): below it the variance is round-off, its slope taken as 0
+VARIANCE_FLOOR = 1e-30
 #: bounds of the log hyperparameters (length scales on the [-1, 1] features, s_f and s_n on the
 #: standardised output)
 LOG_LENGTH_BOUNDS, LOG_SIGNAL_BOUNDS, LOG_NOISE_BOUNDS = (-4.0, 4.0), (-6.0, 4.0), (-12.0, 0.0)
@@ -145,8 +147,9 @@ class GaussianProcessModel(Ensemble):
         m = k @ a["alpha"]
         # v = s_f^2 - |L^-1 k_*|^2 (K = L L^T): better conditioned than k_*^T K^-1 k_* with K^-1 formed
         u = solve_triangular(a["L"], k.T, lower=True)
-        var = np.maximum(self.signal_std ** 2 - np.sum(u * u, axis=0), 1e-30)
-        sd = np.sqrt(var)
+        var = self.signal_std ** 2 - np.sum(u * u, axis=0)
+        floored = var <= VARIANCE_FLOOR                   # at a training point, to round-off
+        sd = np.sqrt(np.maximum(var, VARIANCE_FLOOR))
         y = self.y_shift + self.y_scale * m
         mean = np.exp(y) if self.log_output else y
         dy_dm = self.y_scale * (mean if self.log_output else 1.0)
@@ -155,11 +158,11 @@ class GaussianProcessModel(Ensemble):
             return mean, std
         diff = (z[:, None, :] - a["z_train"][None, :, :]) / self.length_scales ** 2
         dk_dz = g[:, :, None] * diff                          # (b, n_train, d)
-        dm_dz = np.einsum("bj,bjd->bd", np.broadcast_to(a["alpha"], k.shape), dk_dz)
+        dm_dz = np.einsum("j,bjd->bd", a["alpha"], dk_dz)
         w = solve_triangular(a["L"], u, lower=True, trans="T").T          # K^-1 k_* per point
         dvar_dz = -2.0 * np.einsum("bj,bjd->bd", w, dk_dz)
         dmean = (dy_dm[:, None] if np.ndim(dy_dm) else dy_dm) * dm_dz * dz_dx
-        dsd = dvar_dz / (2.0 * sd[:, None]) * dz_dx
+        dsd = np.where(floored[:, None], 0.0, dvar_dz / (2.0 * sd[:, None]) * dz_dx)
         if self.log_output:          # std = y_scale exp(y) sd: d/dx = y_scale (dmean sd + exp(y) dsd)
             dstd = self.y_scale * (dmean * sd[:, None] + mean[:, None] * dsd)
         else:
