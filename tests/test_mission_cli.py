@@ -110,3 +110,20 @@ def test_mission_defaults_of_the_api_and_the_cli_agree():
         if name in opt:
             assert opt[name].default == value, name
     assert MISSION_DEFAULTS["reduced_frequency"] == 0.2 and MISSION_DEFAULTS["eta"] == 1.0
+
+
+def test_mission_with_another_surrogate(capsys):
+    """--surrogate sizes the mission with that model: its description in the JSON, its stated precision in
+    the bands, another gross mass than the default's."""
+    from marsflap.surrogate.registry import describe
+    args = ["mission", "--payload", "5g", "--flight-time", "300s", "--aspect-ratio", "3", "--reduced-frequency",
+            "0.25", "--eta", "0.9", "--json", "--specific-power", "1000", "--efficiency", "0.63", "--avionics-mass", "2g"]
+    assert main(args) == 0
+    default = json.loads(capsys.readouterr().out)
+    assert main(args + ["--surrogate", "navier-stokes-v2"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert rec["surrogate"] == describe("navier-stokes-v2") != default["surrogate"]
+    assert rec["gross_mass_kg"] != pytest.approx(default["gross_mass_kg"], rel=1e-6)
+    assert rec["band_errors"]["CL"]["data_precision"] != default["band_errors"]["CL"]["data_precision"]
+    assert main(args[:-1] + ["2g", "--surrogate", "no-such-model"]) == 2
+    assert "no-such-model" in capsys.readouterr().err

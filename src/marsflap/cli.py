@@ -245,6 +245,9 @@ def build_parser():
                          help="with --optimise: lowest allowed flapping frequency, e.g. 5Hz")
     mission.add_argument("--max-frequency", type=parse_frequency, default=None,
                          help="with --optimise: highest allowed flapping frequency, e.g. 100Hz")
+    mission.add_argument("--surrogate", default="default",
+                         help=f"surrogate model: a registered name ({', '.join(sorted(MODELS))}; default "
+                              f"{DEFAULT_MODEL}) or a model directory (A and delta at the paper's 45 deg and 2)")
     mission.add_argument("--json", action="store_true", help="print one JSON object")
     mission.set_defaults(func=_mission)
 

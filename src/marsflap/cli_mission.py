@@ -29,23 +29,24 @@ def _mission(args):
     margin = getattr(args, "lift_margin", 1.0)
     margin_rec = None
     if margin != 1.0:
-        margin_rec, inputs["CL_factor"] = _mission_lift_margin(args, dict(inputs), margin)
+        margin_rec, inputs["CL_factor"] = _mission_lift_margin(args, dict(inputs), margin, {"surrogate": args.surrogate})
     freq = None if args.min_frequency is None and args.max_frequency is None else (args.min_frequency,
                                                                                    args.max_frequency)
+    opts = {"surrogate": args.surrogate}
     try:
         if args.optimise and args.fixed_mach:
             res = minimise_gross_mass(args.payload, args.flight_time, actuator=args.actuator, mach_max=args.mach_max,
-                                      max_span=args.max_span, frequency_range=freq, **inputs)
+                                      max_span=args.max_span, frequency_range=freq, options=opts, **inputs)
             res["tip_mach"] = {"mode": "fixed", "limit": args.mach_max, "chosen": res["mach_max"], "solves": 1}
         elif args.optimise:
             res = minimise_gross_mass_tip_speed(args.payload, args.flight_time, actuator=args.actuator,
                                                 mach_max=args.mach_max, max_span=args.max_span, frequency_range=freq,
-                                                **inputs)
+                                                options=opts, **inputs)
         else:
             solve_mission(args.payload, args.flight_time, args.aspect_ratio, args.reduced_frequency,
-                          actuator=args.actuator, mach_max=args.mach_max, **inputs)
+                          actuator=args.actuator, mach_max=args.mach_max, options=opts, **inputs)
     except InfeasibleMissionError as err:
-        raise InfeasibleMissionError(f"{err}; {_closing_hint(args, inputs)}") from err
+        raise InfeasibleMissionError(f"{err}; {_closing_hint(args, inputs, opts)}") from err
     if args.optimise:
         rec = res["report"]
         rec["optimised"] = {"success": res["success"], "iterations": res["iterations"]}
@@ -56,10 +57,10 @@ def _mission(args):
         # the bands at the optimum (to first order the optimum's own re-optimisation does not move them)
         at = {k: rec[k] for k in ("mach_max",) if k in rec}
         prob = solve_mission(args.payload, args.flight_time, rec["aspect_ratio"], rec["reduced_frequency"],
-                             actuator=args.actuator, **inputs, **at)
+                             actuator=args.actuator, options=opts, **inputs, **at)
     else:
         prob = solve_mission(args.payload, args.flight_time, args.aspect_ratio, args.reduced_frequency,
-                             actuator=args.actuator, mach_max=args.mach_max, **inputs)
+                             actuator=args.actuator, mach_max=args.mach_max, options=opts, **inputs)
         rec = mission_report(prob)
     from .explore.uncertainty import mission_bands
     rec.update(mission_bands(prob, rec))
@@ -67,7 +68,7 @@ def _mission(args):
     rec["actuator"] = args.actuator
     rec["actuator_overrides"] = {n: getattr(args, n) for n in ("specific_power", "torque_density", "efficiency")
                                  if getattr(args, n) is not None}
-    rec["surrogate"] = describe()
+    rec["surrogate"] = describe(args.surrogate)
     if args.json:
         print(json.dumps(rec, indent=2))
     else:
@@ -86,7 +87,7 @@ CLOSING_FLAGS = {"specific_power": ("--specific-power", lambda v: f"{v:.3g}"),
                  "payload": ("--payload", lambda v: f"{v * 1e3:.3g}g")}
 
 
-def _closing_hint(args, inputs):
+def _closing_hint(args, inputs, options=None):
     """'it closes with --specific-power 274 (or ...)': the value of each flag that would close a refused
     mission at the --aspect-ratio/--reduced-frequency/--mach-max design, the other inputs as given; or,
     where --optimise had span or frequency limits and the design closes without them, those flags."""
@@ -96,13 +97,13 @@ def _closing_hint(args, inputs):
                              ("--max-frequency", args.max_frequency)) if v is not None]
     if args.optimise and limits:
         M, _ = feasibility_map([args.payload], [args.flight_time], args.aspect_ratio, args.reduced_frequency,
-                               eta=args.eta, actuator=args.actuator, mach_max=args.mach_max, **inputs)
+                               eta=args.eta, actuator=args.actuator, mach_max=args.mach_max, options=options, **inputs)
         if np.isfinite(M[0, 0]):
             return (f"binding: {' and '.join(limits)}: without them the mission closes (at AR {args.aspect_ratio:g}, "
                     f"k {args.reduced_frequency:g}, M_max {args.mach_max:g}: {M[0, 0] * 1e3:.4g} g); relax "
                     f"{' or '.join(limits)}")
     vals = closing_values(args.payload, args.flight_time, args.aspect_ratio, args.reduced_frequency,
-                          eta=args.eta, actuator=args.actuator, mach_max=args.mach_max, **inputs)
+                          eta=args.eta, actuator=args.actuator, mach_max=args.mach_max, options=options, **inputs)
     found = [f"{CLOSING_FLAGS[k][0]} {CLOSING_FLAGS[k][1](v)}" for k, v in vals.items() if v is not None]
     none = [CLOSING_FLAGS[k][0] for k, v in vals.items() if v is None]
     where = (f"at AR {args.aspect_ratio:g}, k {args.reduced_frequency:g}, M_max {args.mach_max:g}, the other "
@@ -114,7 +115,7 @@ def _closing_hint(args, inputs):
     return text
 
 
-def _mission_lift_margin(args, inputs, margin):
+def _mission_lift_margin(args, inputs, margin, options=None):
     """({'M', 'CL_factor', 'given'}, CL_factor) of a mission's --lift-margin: a number, or 'band' from the
     <CL> error of the mission sized without margin (at --aspect-ratio/--reduced-frequency)."""
     from .explore.mission import solve_mission
@@ -122,9 +123,10 @@ def _mission_lift_margin(args, inputs, margin):
     e_cl = None
     if margin == "band":
         prob = solve_mission(args.payload, args.flight_time, args.aspect_ratio, args.reduced_frequency,
-                             actuator=args.actuator, **inputs)
+                             actuator=args.actuator, options=options, **inputs)
         spread = uncertainty.ensemble_spread(prob)
-        e_cl = uncertainty.coefficient_errors(uncertainty.stated_precision(), {"CL": spread["CL"]})["CL"]
+        surrogate = (options or {}).get("surrogate", "default")
+        e_cl = uncertainty.coefficient_errors(uncertainty.stated_precision(surrogate), {"CL": spread["CL"]})["CL"]
     M, f = uncertainty.lift_margin_factor(margin, e_cl)
     import numpy as np
     M, f = float(np.ravel(M)[0]), float(np.ravel(f)[0])

@@ -201,17 +201,17 @@ CLOSING_LEVERS = {"specific_power": ("up", (10.0, 1e5), "W/kg"), "torque_density
 
 def closing_values(payload, flight_time, aspect_ratio=_D["aspect_ratio"], reduced_frequency=_D["reduced_frequency"],
                    eta=_D["eta"], actuator=_D["actuator"], levers=tuple(CLOSING_LEVERS), steps=10, n_points=40,
-                   mach_max=0.1, **inputs):
+                   mach_max=0.1, options=None, **inputs):
     """For a mission that does not close at one design (AR, k, M_max), the value of each input of
     ``levers`` that would close it with the others as given: the least actuator specific power
     (W/kg), the least torque density (N m/kg), the longest flight time (s), the heaviest payload (kg).
     Each by bisection in log(value) (``steps`` halvings, a few per cent) on the open-loop map
     (:func:`feasibility_map`).  Returns {lever: value, or None where even the end of its range does not
-    close}."""
+    close}.  ``options``: MissionSizing's (e.g. the surrogate), as :func:`feasibility_map`'s."""
     cls = actuator_class(actuator)
     base = {"specific_power": cls["specific_power"], "torque_density": cls["torque_density"], **inputs}
     design = dict(aspect_ratio=aspect_ratio, reduced_frequency=reduced_frequency, eta=eta, actuator=actuator,
-                  n_points=n_points, mach_max=mach_max)
+                  n_points=n_points, mach_max=mach_max, options=options)
 
     def closes(p, t, **over):
         M, _ = feasibility_map([p], [t], **design, **{**base, **over})
