@@ -127,3 +127,26 @@ def test_mission_with_another_surrogate(capsys):
     assert rec["band_errors"]["CL"]["data_precision"] != default["band_errors"]["CL"]["data_precision"]
     assert main(args[:-1] + ["2g", "--surrogate", "no-such-model"]) == 2
     assert "no-such-model" in capsys.readouterr().err
+
+
+def test_mission_kinematics_given_and_chosen(capsys):
+    """--pitch-amplitude/--delta size the mission at those kinematics with a five-input surrogate; with
+    --optimise --free-kinematics the optimiser chooses them inside the training domain and the mission is no
+    heavier than at the paper's kinematics; a three-input surrogate and a lone --free-kinematics are refused."""
+    base = ["mission", "--payload", "1g", "--flight-time", "60s", "--surrogate", "quasi-steady-kinematics",
+            "--specific-power", "2000", "--torque-density", "100", "--mach-max", "0.05", "--eta", "1", "--json"]
+    assert main(base + ["--pitch-amplitude", "40deg", "--delta", "1.5"]) == 0
+    given = json.loads(capsys.readouterr().out)
+    assert given["pitch_amplitude_deg"] == pytest.approx(40.0) and given["delta"] == pytest.approx(1.5)
+    assert "gross_mass_kg" in given["bands"]
+    assert main(base + ["--optimise", "--fixed-mach"]) == 0
+    paper = json.loads(capsys.readouterr().out)
+    assert "delta" not in paper
+    assert main(base + ["--optimise", "--fixed-mach", "--free-kinematics"]) == 0
+    free = json.loads(capsys.readouterr().out)
+    assert free["optimised"]["success"] and 25.0 <= free["pitch_amplitude_deg"] <= 65.0 and 0.5 <= free["delta"] <= 5.0
+    assert free["gross_mass_kg"] <= paper["gross_mass_kg"] * (1 + 1e-9)
+    assert main(["mission", "--payload", "1g", "--flight-time", "60s", "--pitch-amplitude", "40deg"]) == 2
+    assert "five-input" in capsys.readouterr().err
+    assert main(base + ["--free-kinematics"]) == 2
+    assert "--optimise" in capsys.readouterr().err

@@ -248,6 +248,14 @@ def build_parser():
     mission.add_argument("--surrogate", default="default",
                          help=f"surrogate model: a registered name ({', '.join(sorted(MODELS))}; default "
                               f"{DEFAULT_MODEL}) or a model directory (A and delta at the paper's 45 deg and 2)")
+    mission.add_argument("--pitch-amplitude", type=parse_angle, default=None, metavar="ANGLE",
+                         help="pitch amplitude A of eq. 4 with its unit (default the paper's 45deg); needs a "
+                              "five-input --surrogate, e.g. quasi-steady-kinematics (LOW FIDELITY)")
+    mission.add_argument("--delta", type=_positive("delta"), default=None,
+                         help="pitch rotation shape delta of eq. 4 (default the paper's 2); as --pitch-amplitude")
+    mission.add_argument("--free-kinematics", action="store_true",
+                         help="with --optimise: also choose A and delta (from --pitch-amplitude/--delta or the "
+                              "paper's), within the surrogate's training domain; needs a five-input --surrogate")
     mission.add_argument("--json", action="store_true", help="print one JSON object")
     mission.set_defaults(func=_mission)
 

@@ -33,15 +33,26 @@ def _mission(args):
     freq = None if args.min_frequency is None and args.max_frequency is None else (args.min_frequency,
                                                                                    args.max_frequency)
     opts = {"surrogate": args.surrogate}
+    if args.free_kinematics and not args.optimise:
+        raise ValueError("--free-kinematics chooses A and delta in the optimisation: give --optimise too")
+    if args.pitch_amplitude is not None or args.delta is not None or args.free_kinematics:
+        from .explore.design_limits import check_kinematic_surrogate
+        from .variables import VARIABLES
+        check_kinematic_surrogate(args.surrogate)
+        opts["kinematics_inputs"] = True
+        inputs["pitch_amplitude"] = (VARIABLES["pitch_amplitude"].default if args.pitch_amplitude is None
+                                     else args.pitch_amplitude)
+        inputs["delta"] = VARIABLES["delta"].default if args.delta is None else args.delta
     try:
         if args.optimise and args.fixed_mach:
             res = minimise_gross_mass(args.payload, args.flight_time, actuator=args.actuator, mach_max=args.mach_max,
-                                      max_span=args.max_span, frequency_range=freq, options=opts, **inputs)
+                                      max_span=args.max_span, frequency_range=freq, options=opts,
+                                      free_kinematics=args.free_kinematics, **inputs)
             res["tip_mach"] = {"mode": "fixed", "limit": args.mach_max, "chosen": res["mach_max"], "solves": 1}
         elif args.optimise:
             res = minimise_gross_mass_tip_speed(args.payload, args.flight_time, actuator=args.actuator,
                                                 mach_max=args.mach_max, max_span=args.max_span, frequency_range=freq,
-                                                options=opts, **inputs)
+                                                options=opts, free_kinematics=args.free_kinematics, **inputs)
         else:
             solve_mission(args.payload, args.flight_time, args.aspect_ratio, args.reduced_frequency,
                           actuator=args.actuator, mach_max=args.mach_max, options=opts, **inputs)
@@ -56,8 +67,10 @@ def _mission(args):
             b["flag"] = LIMIT_FLAGS.get((b["name"], b["side"]))
         # the bands at the optimum (to first order the optimum's own re-optimisation does not move them)
         at = {k: rec[k] for k in ("mach_max",) if k in rec}
+        if "delta" in rec:                      # the optimum's kinematics (chosen or held)
+            at.update(pitch_amplitude=rec["pitch_amplitude_rad"], delta=rec["delta"])
         prob = solve_mission(args.payload, args.flight_time, rec["aspect_ratio"], rec["reduced_frequency"],
-                             actuator=args.actuator, options=opts, **inputs, **at)
+                             actuator=args.actuator, options=opts, **{**inputs, **at})
     else:
         prob = solve_mission(args.payload, args.flight_time, args.aspect_ratio, args.reduced_frequency,
                              actuator=args.actuator, mach_max=args.mach_max, options=opts, **inputs)
@@ -74,7 +87,10 @@ def _mission(args):
     else:
         print(format_budget(rec, args.actuator))
         if args.optimise:
-            print("\n".join(f"{a:<22}{b}" for a, b in _tip_mach_rows(rec["tip_mach"]) + _binding_rows(rec["binding"])))
+            print("\n".join(f"{a:<22}{b}" for a, b in _tip_mach_rows(rec["tip_mach"]) + _kinematics_rows(rec, args)
+                            + _binding_rows(rec["binding"])))
+        elif "delta" in rec:
+            print("\n".join(f"{a:<22}{b}" for a, b in _kinematics_rows(rec, args)))
         print("")
         print(format_mission_bands(rec))
     return 0
@@ -165,3 +181,12 @@ def _tip_mach_rows(tip):
     elif at is None:
         rows.append(("", f"at M_tip = --mach-max {tip['limit']:g} the mission does not close"))
     return rows
+
+
+def _kinematics_rows(rec, args):
+    """(label, text) rows of the pitch amplitude and delta of eq. 4 where they are inputs of the mission."""
+    if "delta" not in rec:
+        return []
+    how = "chosen by --free-kinematics" if args.free_kinematics else "given"
+    return [("pitch A, delta", f"{rec['pitch_amplitude_deg']:.4g} deg, {rec['delta']:.4g} ({how}; surrogate "
+                               f"{args.surrogate})")]

@@ -68,6 +68,11 @@ def mission_report(prob, i=0):
                M_peak_pitch_Nm=g("M_peak_pitch", "N*m"), P_peak_pitch_W=g("P_peak_pitch", "W"),
                battery_energy_J=g("battery_energy", "J"), specific_power_W_kg=g("specific_power", "W/kg"),
                torque_density_Nm_kg=g("torque_density", "N*m/kg"))
+    try:                                 # A (eq. 4) and delta where they are inputs (kinematics_inputs)
+        rec.update(pitch_amplitude_rad=g("pitch_amplitude", "rad"), pitch_amplitude_deg=g("pitch_amplitude", "deg"),
+                   delta=g("delta"))
+    except KeyError:
+        pass
     return rec
 
 

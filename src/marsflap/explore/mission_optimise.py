@@ -19,7 +19,7 @@ K_BOUNDS = (0.2, 0.6)
 
 def minimise_gross_mass(payload, flight_time, eta=_D["eta"], actuator=_D["actuator"], start=None,
                         options=None, tol=1e-8, maxiter=50, free_mach=False, mach_max=0.1, max_span=None,
-                        frequency_range=None, max_local_mach=None, driver=None, **inputs):
+                        frequency_range=None, max_local_mach=None, driver=None, free_kinematics=False, **inputs):
     """Minimum gross mass over AR in [2, 6] and k in [0.2, 0.6] (the paper's design space) for one
     mission: ScipyOptimizeDriver SLSQP, or ``driver='IPOPT'`` (:class:`~marsflap.explore.ipopt_driver.
     CasadiIpoptDriver`, which backs off from a design whose budget does not close, where SLSQP stops
@@ -38,6 +38,10 @@ def minimise_gross_mass(payload, flight_time, eta=_D["eta"], actuator=_D["actuat
     ``start`` (AR, k) or (AR, k, M); None: the lightest point of a 3 x 3 grid (x 3 tip Mach numbers when
     free; :func:`gross_mass_grid`) that meets the span and frequency limits, which also raises
     InfeasibleMissionError (the message of the grid's centre) when no grid point closes.
+    ``free_kinematics`` (issue 22): the pitch amplitude A and rotation shape delta of eq. 4 are design
+    variables too, started at ``inputs``' (or the paper's 45 deg and 2) and bounded by
+    :func:`~marsflap.explore.design_limits.kinematics_design_bounds` of the surrogate (``options``, with
+    ``kinematics_inputs``); the grid start is at the starting kinematics.
     Returns a dict (aspect_ratio, reduced_frequency, mach_max, gross_mass_kg, success, iterations,
     binding (the active limits, :func:`marsflap.explore.design_limits.active_limits`), report)."""
     from .design_limits import MACH_MIN_DEFAULT
@@ -49,7 +53,8 @@ def minimise_gross_mass(payload, flight_time, eta=_D["eta"], actuator=_D["actuat
         start = _grid_start(payload, flight_time, machs, cons, eta, actuator, options, **inputs)[0]
     start = tuple(start) + (() if len(start) == 3 else (mach_max,))
     return _minimise_at(payload, flight_time, start, cons, eta, actuator, options, tol, maxiter,
-                        free_mach=free_mach, mach_max=mach_max, driver=driver, **inputs)[0]
+                        free_mach=free_mach, mach_max=mach_max, driver=driver, free_kinematics=free_kinematics,
+                        **inputs)[0]
 
 
 def _mission_constraints(options, max_span, frequency_range, max_local_mach):
@@ -91,7 +96,7 @@ def _grid_start(payload, flight_time, machs, cons, eta, actuator, options, raise
 
 
 def _minimise_at(payload, flight_time, start, cons, eta, actuator, options, tol=1e-8, maxiter=50,
-                 free_mach=False, mach_max=0.1, driver=None, **inputs):
+                 free_mach=False, mach_max=0.1, driver=None, free_kinematics=False, **inputs):
     """One optimisation of the gross mass from ``start`` (AR, k, M); the tip Mach number held at
     start[2] unless ``free_mach``.  Returns (result dict of :func:`minimise_gross_mass`, the run Problem,
     the design-variable bounds)."""
@@ -103,6 +108,14 @@ def _minimise_at(payload, flight_time, start, cons, eta, actuator, options, tol=
     if free_mach:
         bounds["mach_max"] = (MACH_MIN_DEFAULT, mach_max)
         prob.model.add_design_var("mach_max", lower=MACH_MIN_DEFAULT, upper=mach_max, ref=0.1)
+    if free_kinematics:
+        from .design_limits import kinematics_design_bounds
+        opts = dict(options or {})
+        if not opts.get("kinematics_inputs"):
+            raise ValueError("free_kinematics needs options={'kinematics_inputs': True, 'surrogate': <five-input>}")
+        for key, (lo, hi) in kinematics_design_bounds(opts.get("surrogate", "default")).items():
+            bounds[key] = (lo, hi)
+            prob.model.add_design_var(key, lower=lo, upper=hi, ref=1.0 if key == "pitch_amplitude" else 2.0)
     add_constraints(prob.model, cons)
     prob.model.add_objective("mass", units="kg", scaler=1.0 / max(payload, 1e-3))
     driver = driver or ("IPOPT" if free_mach else "SLSQP")
@@ -117,6 +130,7 @@ def _minimise_at(payload, flight_time, start, cons, eta, actuator, options, tol=
     res = {"aspect_ratio": rec["aspect_ratio"], "reduced_frequency": rec["reduced_frequency"],
            "mach_max": rec["mach_max"], "gross_mass_kg": rec["gross_mass_kg"], "success": success,
            "iterations": int(prob.driver.iter_count), "binding": binding, "driver": driver,
+           **{k: rec[k] for k in ("pitch_amplitude_deg", "delta") if k in rec},
            "constraints": {k: {"lower": lo, "upper": hi, "units": u} for k, (lo, hi, u) in cons.items()},
            "report": rec}
     return res, prob, bounds
@@ -125,7 +139,7 @@ def _minimise_at(payload, flight_time, start, cons, eta, actuator, options, tol=
 def minimise_gross_mass_tip_speed(payload, flight_time, eta=_D["eta"], actuator=_D["actuator"], options=None,
                                   mach_max=0.1, mach_min=None, max_span=None, frequency_range=None,
                                   max_local_mach=None, start=None, tol=1e-8, maxiter=50, xtol=0.04,
-                                  max_solves=10, **inputs):
+                                  max_solves=10, free_kinematics=False, **inputs):
     """Minimum gross mass of a mission with the tip Mach number chosen in [``mach_min``, ``mach_max``]
     (default lower end :data:`marsflap.explore.design_limits.MACH_MIN_DEFAULT`; ``mach_max`` the user's limit,
     eq. 8 as an upper bound): a bounded 1-D search over ln M
@@ -195,7 +209,7 @@ def minimise_gross_mass_tip_speed(payload, flight_time, eta=_D["eta"], actuator=
         design = nearest_design(u)
         try:
             res, _, _ = _minimise_at(payload, flight_time, (design[0], design[1], M), cons, eta, actuator,
-                                     options, tol, maxiter, **inputs)
+                                     options, tol, maxiter, free_kinematics=free_kinematics, **inputs)
             entry.update(gross_mass_kg=res["gross_mass_kg"], aspect_ratio=res["aspect_ratio"],
                          reduced_frequency=res["reduced_frequency"], success=res["success"])
             entry["_res"] = res

@@ -239,7 +239,8 @@ def mission_band_ends(prob, outputs, errors):
     sub = next(prob.model.system_iter(recurse=True, typ=MissionSizing))
     opts = {k: sub.options[k] for k in ("atmosphere", "k_convention", "surrogate", "domain_check", "maxiter",
                                         "actuator", "pitch_actuated", "wing_mass_model", "samples_per_period",
-                                        "power_model", "mission_maxiter", "scan_points", "scan_max_mass")}
+                                        "power_model", "mission_maxiter", "scan_points", "scan_max_mass",
+                                        "kinematics_inputs")}
     vals = {k: np.ravel(v)[:1] for k, v in sub.mission_inputs().items()}
     f0 = {q: float(np.ravel(_get(prob, QUANTITIES[q][0]))[0]) for q in errors}
     cases = [(q, s) for q in errors for s in (-1.0, 1.0)]
