@@ -246,7 +246,7 @@ def cmd_cv(a, plan=None):
     plan = plan or kp.read_plan(p["plan"])
     ds, n_slice, _ = build_dataset(a, plan)
     out = {"data_hash": ds.manifest()["data_hash"], "n_slice": n_slice, "modes": {}}
-    for mode in a.modes.split(","):
+    for mode in [m for m in a.modes.split(",") if m != "ns-gp"]:     # a GP's settings are its likelihood's
         t0 = time.time()
         r = kf.cross_validate(ds, mode, n_folds=a.cv_folds, n_members=a.cv_members, adam_steps=a.adam_steps,
                               lbfgs_steps=a.lbfgs_steps, progress=None if a.no_progress else print)
