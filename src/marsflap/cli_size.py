@@ -5,6 +5,7 @@ import json
 
 from .cli_bands import band_footer, band_text
 from .variables import report_keys
+from .surrogate.registry import SPREAD_LABELS
 
 
 #: JSON keys of ``marsflap size --json``: key -> (sizing output, units), from the variable table
@@ -147,7 +148,7 @@ def format_table(record):
             ("atmosphere", record["atmosphere"]),
             ("Reynolds number Re", f"{record['Re']:.5g}" + _band(record, "Re")),
             ("mean lift coefficient <CL>", f"{record['CL']:.4f}" + _band(record, "CL")),
-            (f"<CL> {record.get('CL_spread_label', 'ensemble spread (network disagreement)')}", f"{record['CL_std']:.1e}"),
+            (f"<CL> {record.get('CL_spread_label', SPREAD_LABELS['network'])}", f"{record['CL_std']:.1e}"),
             ("wing span R", f"{record['R_m'] * 100:.4g} cm" + _band(record, "R_m", 100, "cm")),
             ("mean chord c", f"{record['c_m'] * 100:.4g} cm" + _band(record, "c_m", 100, "cm")),
             ("wing area S (one wing)", f"{record['S_m2'] * 1e4:.4g} cm^2" + _band(record, "S_m2", 1e4, "cm^2")),
