@@ -5,7 +5,6 @@ import json
 
 from .cli_bands import band_footer, band_text
 from .variables import report_keys
-from .surrogate.registry import SPREAD_LABELS
 
 
 #: JSON keys of ``marsflap size --json``: key -> (sizing output, units), from the variable table
@@ -139,6 +138,7 @@ def _size_bands(record, res, given_margin):
 
 def format_table(record):
     """A readable two-column table of a ``size`` record."""
+    from .surrogate.registry import SPREAD_LABELS
     rows = [("vehicle mass", f"{record['mass_kg'] * 1e3:.6g} g"),
             ("aspect ratio AR", f"{record['aspect_ratio']:g}"),
             ("reduced frequency k (input)", f"{record['reduced_frequency']:g}"),
